@@ -1,0 +1,11 @@
+import { defineConfig } from 'vitest/config';
+
+export default defineConfig({
+  test: {
+    include: ['test/**/*.test.ts'],
+    testTimeout: 30_000,
+    hookTimeout: 60_000,
+    // Browser, pty and accuracy tests are CPU-heavy; two workers match the CI machine.
+    maxWorkers: 2,
+  },
+});
