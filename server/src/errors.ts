@@ -1,0 +1,45 @@
+/** Errors with stable codes; the list and meanings are in docs/errors.md. */
+
+/** Every code the project emits. Tests assert on these strings, so never rename one. */
+export type ImuErrorCode =
+  | 'IMU_ERR_BAD_CRC'
+  | 'IMU_ERR_BAD_COBS'
+  | 'IMU_ERR_FRAME_TOO_LONG'
+  | 'IMU_ERR_BAD_LENGTH'
+  | 'IMU_ERR_UNKNOWN_TYPE'
+  | 'IMU_ERR_NO_INFO'
+  | 'IMU_ERR_BAD_VALUE'
+  | 'IMU_ERR_BAD_OPTION'
+  | 'IMU_ERR_NO_DEVICE'
+  | 'IMU_ERR_PORT_OPEN'
+  | 'IMU_ERR_PORT_CLOSED'
+  | 'IMU_ERR_PORT_SILENT'
+  | 'IMU_ERR_PORT_LIST'
+  | 'IMU_ERR_DEVICE_RESET'
+  | 'IMU_ERR_FILE'
+  | 'IMU_ERR_BAD_TRIAL'
+  | 'IMU_ERR_BAD_MESSAGE'
+  | 'IMU_ERR_UNKNOWN_COMMAND'
+  | 'IMU_ERR_RATE_LIMITED'
+  | 'IMU_ERR_ORIGIN'
+  | 'IMU_ERR_RECORDING'
+  | 'IMU_ERR_CALIBRATION'
+  | 'IMU_ERR_UNKNOWN_FILTER';
+
+/** An Error with a stable `code` and optional structured details. */
+export class ImuError extends Error {
+  readonly code: ImuErrorCode;
+  readonly details?: Record<string, unknown>;
+
+  constructor(code: ImuErrorCode, message: string, details?: Record<string, unknown>) {
+    super(message);
+    this.name = 'ImuError';
+    this.code = code;
+    this.details = details;
+  }
+}
+
+/** Throws `IMU_ERR_BAD_OPTION` naming `option` unless `ok`. */
+export function checkOption(ok: boolean, option: string, message: string): void {
+  if (!ok) throw new ImuError('IMU_ERR_BAD_OPTION', `option '${option}': ${message}`, { option });
+}

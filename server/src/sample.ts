@@ -1,0 +1,22 @@
+/** One IMU sample in SI units and the MPU-9250 sensor frame (see docs/architecture.md). */
+import type { Vec3 } from './math/vec3.js';
+
+/** A converted sample; produced by `protocol/unit-converter.ts` or `dataset/trial-reader.ts`. */
+export interface ImuSample {
+  /** Device sample sequence number (u16, wraps), or the row index for dataset trials. */
+  seq: number;
+  /** Device timestamp in µs (u32 as sent, wraps); for trials `round(t · 1e6) mod 2³²`. */
+  tUs: number;
+  /** Continuous time in s since the first sample of the stream (unwrapped device clock). */
+  t: number;
+  /** Time since the previous sample in s (device clock); the nominal period for the first one. */
+  dt: number;
+  /** Angular rate, rad/s, sensor frame. */
+  gyr: Vec3;
+  /** Specific force, m/s², sensor frame (reads +9.81 along "up" at rest). */
+  acc: Vec3;
+  /** Magnetic field, µT, sensor frame (already remapped from AK8963 axes); null when no new valid sample. */
+  mag: Vec3 | null;
+  /** Device flags of the frame (protocol `flags` byte), 0 for trials. */
+  flags: number;
+}
