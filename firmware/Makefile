@@ -1,0 +1,79 @@
+# Host tests, golden vectors and a Cortex-M4 compile check for the firmware.
+# Everything is built under build/ (gitignored).
+#
+#   make test     build and run the host unit tests (g++), then check that
+#                 test/vectors/ matches what the core generates
+#   make vectors  regenerate test/vectors/*.hex and vectors.json (commit them)
+#   make arm      compile core + sketch for Cortex-M4 against arm-shim/
+#   make clean    remove build/
+
+CORE_DIR := imu_teensy/src
+CORE_SRC := $(wildcard $(CORE_DIR)/*.cpp)
+BUILD := build
+VECTORS_DIR := test/vectors
+
+HOST_CXX ?= g++
+HOST_CXXFLAGS := -std=c++14 -Wall -Wextra -Werror -O1 -g -I$(CORE_DIR) -Itest -MMD -MP
+
+ARM_CXX ?= arm-none-eabi-g++
+ARM_SIZE ?= arm-none-eabi-size
+ARM_NM ?= arm-none-eabi-nm
+ARM_CXXFLAGS := -mcpu=cortex-m4 -mthumb -mfloat-abi=soft -std=gnu++14 -Os -fno-exceptions -fno-rtti \
+	-ffunction-sections -fdata-sections -Wall -Werror -I$(CORE_DIR) -Iarm-shim -MMD -MP
+
+HOST_CORE_OBJ := $(patsubst $(CORE_DIR)/%.cpp,$(BUILD)/host/core/%.o,$(CORE_SRC))
+TEST_SRC := $(wildcard test/test_*.cpp)
+TEST_OBJ := $(patsubst test/%.cpp,$(BUILD)/host/test/%.o,$(TEST_SRC))
+ARM_CORE_OBJ := $(patsubst $(CORE_DIR)/%.cpp,$(BUILD)/arm/%.o,$(CORE_SRC))
+ARM_SKETCH_OBJ := $(BUILD)/arm/imu_teensy.ino.o
+
+.PHONY: all test vectors check-vectors arm clean
+all: test arm
+
+test: $(BUILD)/host/imu_tests check-vectors
+	./$(BUILD)/host/imu_tests
+
+$(BUILD)/host/imu_tests: $(TEST_OBJ) $(HOST_CORE_OBJ)
+	$(HOST_CXX) $(HOST_CXXFLAGS) -o $@ $^
+
+$(BUILD)/host/gen_vectors: $(BUILD)/host/test/gen_vectors.o $(HOST_CORE_OBJ)
+	$(HOST_CXX) $(HOST_CXXFLAGS) -o $@ $^
+
+$(BUILD)/host/core/%.o: $(CORE_DIR)/%.cpp
+	@mkdir -p $(dir $@)
+	$(HOST_CXX) $(HOST_CXXFLAGS) -c $< -o $@
+
+$(BUILD)/host/test/%.o: test/%.cpp
+	@mkdir -p $(dir $@)
+	$(HOST_CXX) $(HOST_CXXFLAGS) -c $< -o $@
+
+vectors: $(BUILD)/host/gen_vectors
+	@mkdir -p $(VECTORS_DIR)
+	./$(BUILD)/host/gen_vectors $(VECTORS_DIR)
+
+# The committed vectors must be what the current core produces.
+check-vectors: $(BUILD)/host/gen_vectors
+	@rm -rf $(BUILD)/vectors && mkdir -p $(BUILD)/vectors
+	./$(BUILD)/host/gen_vectors $(BUILD)/vectors
+	@diff -r -x vectors.md $(BUILD)/vectors $(VECTORS_DIR) \
+		|| { echo "test/vectors/ is stale: run 'make -C firmware vectors' and commit it"; exit 1; }
+
+arm: $(ARM_CORE_OBJ) $(ARM_SKETCH_OBJ)
+	$(ARM_SIZE) $^
+	@# The core must not pull in the heap or C++ runtime allocation.
+	@! $(ARM_NM) -u $(ARM_CORE_OBJ) | grep -E ' (malloc|calloc|realloc|free|_Znwj|_Znaj|_ZdlPv.*|_ZdaPv.*)$$' \
+		|| { echo "core references the heap"; exit 1; }
+
+$(BUILD)/arm/%.o: $(CORE_DIR)/%.cpp
+	@mkdir -p $(dir $@)
+	$(ARM_CXX) $(ARM_CXXFLAGS) -c $< -o $@
+
+# The Arduino IDE compiles the .ino as C++; so does this check.
+$(ARM_SKETCH_OBJ): imu_teensy/imu_teensy.ino
+	@mkdir -p $(dir $@)
+	$(ARM_CXX) $(ARM_CXXFLAGS) -x c++ -c $< -o $@
+
+clean:
+	rm -rf $(BUILD)
+
+-include $(wildcard $(BUILD)/host/*/*.d $(BUILD)/arm/*.d)
