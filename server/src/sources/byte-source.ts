@@ -1,0 +1,42 @@
+/**
+ * The contract between a byte source (serial device, dump replay, synthetic device) and the
+ * pipeline that decodes what it emits. Sources forward raw bytes exactly as a device would send
+ * them; they never decode, buffer without bound or throw for I/O problems.
+ */
+import type { EventEmitter } from 'node:events';
+
+/** Where the bytes come from. */
+export type SourceKind = 'serial' | 'replay' | 'simulate';
+
+/** Life cycle of a source: `waiting` means it retries by itself, `error` that it needs the user. */
+export type SourceState = 'connecting' | 'open' | 'waiting' | 'closed' | 'error';
+
+/** A snapshot of a source for status messages (`docs/websocket.md`, `status.source`). */
+export interface SourceStatus {
+  kind: SourceKind;
+  name: string;
+  state: SourceState;
+  /** The latest problem (a code from `docs/errors.md`), absent once the source is healthy again. */
+  error?: { code: string; message: string };
+  /** USB serial number of the device (serial sources found by serial number). */
+  serialNumber?: string;
+  /** Device or dump file path. */
+  path?: string;
+  /** Successful re-opens after the first open. */
+  reconnects: number;
+}
+
+/**
+ * A stream of device bytes. Events: `'data'` (chunk: Buffer), `'status'` (SourceStatus, on every
+ * change), `'end'` (a replay finished and does not loop).
+ */
+export interface ByteSource extends EventEmitter {
+  readonly kind: SourceKind;
+  /** Begins; never throws for I/O problems (they become status events with codes). */
+  start(): void;
+  /** Idempotent; releases the port, file and timers. */
+  stop(): Promise<void>;
+  /** Host-to-device command bytes; false when not open (or the device cannot take them). */
+  write(data: Buffer): boolean;
+  status(): SourceStatus;
+}

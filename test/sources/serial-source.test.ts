@@ -1,0 +1,227 @@
+import { describe, it, expect, afterEach } from 'vitest';
+import { randomBytes } from 'node:crypto';
+import { SerialPort } from 'serialport';
+import { SerialSource } from '../../server/src/sources/serial-source.js';
+import type { SourceStatus } from '../../server/src/sources/byte-source.js';
+import type { RawPortInfo } from '../../server/src/sources/port-finder.js';
+import { openPtyPair } from '../helpers/pty.js';
+import { ImuError } from '../../server/src/errors.js';
+
+const sources: SerialSource[] = [];
+const devices: SerialPort[] = [];
+
+afterEach(async () => {
+  await Promise.all(sources.splice(0).map((s) => s.stop()));
+  await Promise.all(devices.splice(0).map((d) => new Promise<void>((r) => (d.isOpen ? d.close(() => r()) : r()))));
+});
+
+function track(s: SerialSource): SerialSource {
+  sources.push(s);
+  s.on('error', () => undefined);
+  return s;
+}
+
+/** Resolves with the first status matching `pred` (the current one included). */
+function waitStatus(s: SerialSource, pred: (st: SourceStatus) => boolean, timeoutMs = 3000): Promise<SourceStatus> {
+  if (pred(s.status())) return Promise.resolve(s.status());
+  return new Promise((resolve, reject) => {
+    const timer = setTimeout(() => {
+      s.off('status', on);
+      reject(new Error(`status not reached; last: ${JSON.stringify(s.status())}`));
+    }, timeoutMs);
+    const on = (st: SourceStatus): void => {
+      if (!pred(st)) return;
+      clearTimeout(timer);
+      s.off('status', on);
+      resolve(st);
+    };
+    s.on('status', on);
+  });
+}
+
+/** Opens the "device" end of a pty pair. */
+async function openDevice(path: string): Promise<SerialPort> {
+  const d = new SerialPort({ path, baudRate: 115200, autoOpen: false });
+  await new Promise<void>((resolve, reject) => d.open((err) => (err ? reject(err) : resolve())));
+  d.on('error', () => undefined);
+  devices.push(d);
+  return d;
+}
+
+/** Collects `n` bytes of 'data' from `s`. */
+function collect(s: SerialSource, n: number, timeoutMs = 3000): Promise<Buffer> {
+  return new Promise((resolve, reject) => {
+    const chunks: Buffer[] = [];
+    let got = 0;
+    const timer = setTimeout(() => {
+      s.off('data', on);
+      reject(new Error(`only ${got} of ${n} bytes arrived`));
+    }, timeoutMs);
+    const on = (c: Buffer): void => {
+      chunks.push(c);
+      got += c.length;
+      if (got >= n) {
+        clearTimeout(timer);
+        s.off('data', on);
+        resolve(Buffer.concat(chunks));
+      }
+    };
+    s.on('data', on);
+  });
+}
+
+describe('SerialSource on a socat pseudo-terminal', () => {
+  it('forwards every byte intact and in order', async () => {
+    const pair = await openPtyPair();
+    const src = track(new SerialSource({ path: pair.a, silenceTimeoutMs: 0 }));
+    src.start();
+    await waitStatus(src, (st) => st.state === 'open');
+    const dev = await openDevice(pair.b);
+    const payload = randomBytes(48 * 1024);
+    const received = collect(src, payload.length);
+    // In pieces, like a device sending frames.
+    for (let i = 0; i < payload.length; i += 1000) dev.write(payload.subarray(i, i + 1000));
+    const got = await received;
+    expect(got.length).toBe(payload.length);
+    expect(got.equals(payload)).toBe(true);
+  });
+
+  it('sends command bytes to the device and refuses them when not open', async () => {
+    const pair = await openPtyPair();
+    const src = track(new SerialSource({ path: pair.a, silenceTimeoutMs: 0 }));
+    expect(src.write(Buffer.from([1, 2, 3]))).toBe(false);
+    src.start();
+    await waitStatus(src, (st) => st.state === 'open');
+    const dev = await openDevice(pair.b);
+    const got = new Promise<Buffer>((resolve) => dev.once('data', resolve));
+    expect(src.write(Buffer.from([0x10, 0x20, 0x00]))).toBe(true);
+    expect([...(await got)]).toEqual([0x10, 0x20, 0x00]);
+  });
+
+  it('survives an unplug: waiting with IMU_ERR_PORT_CLOSED, then reopens the same path by itself', async () => {
+    const pair = await openPtyPair();
+    const src = track(new SerialSource({ path: pair.a, silenceTimeoutMs: 0, reconnect: { initialMs: 50, maxMs: 200 } }));
+    const seen: SourceStatus[] = [];
+    src.on('status', (st: SourceStatus) => seen.push(st));
+    src.start();
+    await waitStatus(src, (st) => st.state === 'open');
+    let dev = await openDevice(pair.b);
+    const first = collect(src, 3);
+    dev.write(Buffer.from('abc'));
+    expect((await first).toString()).toBe('abc');
+
+    // Killed right after a chunk: the next read finds a hung-up tty (see presenceCheckMs).
+    await pair.kill();
+    const lost = await waitStatus(src, (st) => st.state === 'waiting');
+    expect(lost.error?.code).toBe('IMU_ERR_PORT_CLOSED');
+    expect(lost.error?.message).toContain(pair.a);
+    expect(src.write(Buffer.from([1]))).toBe(false);
+
+    // Stay unplugged across a few retries, then replug.
+    await new Promise((r) => setTimeout(r, 300));
+    expect(src.status().state).toBe('waiting');
+    await pair.restart();
+    const back = await waitStatus(src, (st) => st.state === 'open');
+    expect(back.reconnects).toBe(1);
+    expect(back.error).toBeUndefined();
+    dev = await openDevice(pair.b);
+    const second = collect(src, 3);
+    dev.write(Buffer.from('xyz'));
+    expect((await second).toString()).toBe('xyz');
+    // The unplug was reported once, not once per retry.
+    expect(seen.filter((st) => st.error?.code === 'IMU_ERR_PORT_CLOSED' && st.state === 'waiting').length).toBe(1);
+  });
+
+  it('reports a silent port with IMU_ERR_PORT_SILENT and reopens it', async () => {
+    const pair = await openPtyPair();
+    const src = track(new SerialSource({ path: pair.a, silenceTimeoutMs: 200, reconnect: { initialMs: 20, maxMs: 100 } }));
+    src.start();
+    await waitStatus(src, (st) => st.state === 'open');
+    const dev = await openDevice(pair.b);
+    // Bytes keep the watchdog quiet…
+    for (let i = 0; i < 4; i++) {
+      dev.write(Buffer.from([i]));
+      await new Promise((r) => setTimeout(r, 100));
+    }
+    expect(src.status().state).toBe('open');
+    // …silence trips it.
+    const t0 = performance.now();
+    const silent = await waitStatus(src, (st) => st.error?.code === 'IMU_ERR_PORT_SILENT');
+    expect(performance.now() - t0).toBeGreaterThanOrEqual(80);
+    expect(silent.state).toBe('waiting');
+    expect(silent.error?.message).toContain('200 ms');
+    const back = await waitStatus(src, (st) => st.state === 'open');
+    expect(back.reconnects).toBe(1);
+  });
+
+  it('waits for a port that does not exist, with a clear message and no throw', async () => {
+    const path = `/tmp/imu-no-such-port-${process.pid}`;
+    const src = track(new SerialSource({ path, reconnect: { initialMs: 20, maxMs: 50 } }));
+    expect(() => src.start()).not.toThrow();
+    const st = await waitStatus(src, (s) => s.state === 'waiting');
+    expect(st.error?.code).toBe('IMU_ERR_PORT_OPEN');
+    expect(st.error?.message).toContain(path);
+    expect(st.error?.message).toMatch(/no such file/i);
+    await src.stop();
+    expect(src.status().state).toBe('closed');
+    await src.stop();
+  });
+
+  it('finds the device again by its USB serial number under a new path', async () => {
+    const first = await openPtyPair();
+    const second = await openPtyPair();
+    let listed: RawPortInfo[] = [{ path: first.a, vendorId: '16C0', productId: '0483', serialNumber: '4242' }];
+    const src = track(
+      new SerialSource({
+        serialNumber: '4242',
+        silenceTimeoutMs: 0,
+        reconnect: { initialMs: 30, maxMs: 100 },
+        lister: async () => listed,
+      }),
+    );
+    src.start();
+    const opened = await waitStatus(src, (st) => st.state === 'open');
+    expect(opened.path).toBe(first.a);
+    await first.kill();
+    listed = [];
+    await waitStatus(src, (st) => st.state === 'waiting');
+    const missing = await waitStatus(src, (st) => st.error?.code === 'IMU_ERR_NO_DEVICE');
+    expect(missing.error?.message).toContain('ports seen');
+    listed = [{ path: second.a, vendorId: '16c0', productId: '0483', serialNumber: '4242' }];
+    const back = await waitStatus(src, (st) => st.state === 'open');
+    expect(back.path).toBe(second.a);
+    expect(back.serialNumber).toBe('4242');
+    const dev = await openDevice(second.b);
+    const got = collect(src, 2);
+    dev.write(Buffer.from('ok'));
+    expect((await got).toString()).toBe('ok');
+  });
+
+  it('auto-detects a Teensy and reports the ports seen when there is none', async () => {
+    const src = track(
+      new SerialSource({ reconnect: { initialMs: 20, maxMs: 50 }, lister: async () => [{ path: '/dev/ttyS0' }] }),
+    );
+    src.start();
+    const st = await waitStatus(src, (s) => s.error !== undefined);
+    expect(st.state).toBe('waiting');
+    expect(st.error?.code).toBe('IMU_ERR_NO_DEVICE');
+    expect(st.error?.message).toContain('/dev/ttyS0');
+  });
+
+  it('rejects bad options naming the option', () => {
+    const bad = (o: ConstructorParameters<typeof SerialSource>[0], option: string): void => {
+      try {
+        new SerialSource(o);
+        expect.unreachable();
+      } catch (err) {
+        expect(err).toBeInstanceOf(ImuError);
+        expect((err as ImuError).code).toBe('IMU_ERR_BAD_OPTION');
+        expect((err as ImuError).message).toContain(option);
+      }
+    };
+    bad({ baudRate: 0 }, 'baudRate');
+    bad({ path: '' }, 'path');
+    bad({ silenceTimeoutMs: -1 }, 'silenceTimeoutMs');
+    bad({ reconnect: { initialMs: 100, maxMs: 10 } }, 'reconnect.maxMs');
+  });
+});
