@@ -24,7 +24,9 @@ export type ImuErrorCode =
   | 'IMU_ERR_ORIGIN'
   | 'IMU_ERR_RECORDING'
   | 'IMU_ERR_CALIBRATION'
-  | 'IMU_ERR_UNKNOWN_FILTER';
+  | 'IMU_ERR_UNKNOWN_FILTER'
+  | 'IMU_ERR_INTERNAL'
+  | 'IMU_ERR_TIME_JUMP';
 
 /** An Error with a stable `code` and optional structured details. */
 export class ImuError extends Error {

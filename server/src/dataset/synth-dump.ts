@@ -1,0 +1,147 @@
+/**
+ * Dataset trial → raw dump, byte for byte what our firmware would send for that motion: a 0x00
+ * flush, an info frame at start and every second of device time, then one sample frame per
+ * trial row with counts quantised (and saturated) at the configured ranges and the magnetometer
+ * in AK8963 axes and counts (inverse of the host's remap and ASA). Replays and tests use it so the
+ * whole decode path runs on real motion.
+ */
+import { checkOption } from '../errors.js';
+import {
+  FLAG_MAG_NEW,
+  FLAG_MAG_OVERFLOW,
+  PROTOCOL_VERSION,
+  STATUS_IMU_OK,
+  STATUS_MAG_16BIT,
+  STATUS_MAG_PRESENT,
+  STATUS_STREAMING,
+  type InfoFrame,
+  type SampleFrame,
+} from '../protocol/frames.js';
+import { FrameEncoder, MAX_WIRE_FRAME } from '../protocol/frame-encoder.js';
+import { MAG_RES_16BIT_UT, STANDARD_GRAVITY } from '../protocol/unit-converter.js';
+import type { Trial } from './trial-reader.js';
+
+/** Options of {@link synthDump}. */
+export interface SynthDumpOptions {
+  /** Info frame `rate_hz`, Hz; default the trial's rate rounded. */
+  rateHz?: number;
+  /** Gyro full scale, °/s (250, 500, 1000, 2000); default 2000 as the firmware. */
+  gyroFsDps?: number;
+  /** Accel full scale, g (2, 4, 8, 16); default 4 as the firmware. */
+  accelFsG?: number;
+  /** AK8963 sensitivity adjustment (u8 each); default [128, 128, 128] (factor 1). */
+  asa?: [number, number, number];
+}
+
+/** Defaults of {@link SynthDumpOptions} (rateHz: from the trial). */
+export const DEFAULT_SYNTH_DUMP_OPTIONS = Object.freeze({
+  gyroFsDps: 2000,
+  accelFsG: 4,
+  asa: Object.freeze([128, 128, 128]) as readonly number[],
+});
+
+/** Firmware version the synthesised info frames report; 0.0.0 marks a dump that no device sent. */
+export const SYNTH_FW_VERSION: [number, number, number] = [0, 0, 0];
+
+const INFO_PERIOD_US = 1_000_000;
+/** AK8963 16-bit output range (HOFL is set beyond it). */
+const AK_MAX = 32760;
+
+function quantise(v: number, scale: number): number {
+  const c = Math.round(v / scale);
+  return c > 32767 ? 32767 : c < -32768 ? -32768 : c;
+}
+
+/** The info frame a synthesised dump starts with. */
+export function synthInfoFrame(trial: Trial, options: SynthDumpOptions = {}): InfoFrame {
+  const o = resolve(trial, options);
+  return {
+    kind: 'info',
+    protocol: PROTOCOL_VERSION,
+    fw: [...SYNTH_FW_VERSION],
+    whoAmI: 0x71,
+    magWia: 0x48,
+    status: STATUS_STREAMING | STATUS_MAG_PRESENT | STATUS_IMU_OK | STATUS_MAG_16BIT,
+    gyroFsDps: o.gyroFsDps,
+    accelFsG: o.accelFsG,
+    dlpfCfg: 1,
+    rateHz: o.rateHz,
+    magRateHz: 100,
+    asa: [o.asa[0], o.asa[1], o.asa[2]],
+    overruns: 0,
+    i2cErrors: 0,
+  };
+}
+
+/** Synthesises the raw dump of `trial` (see the file header). */
+export function synthDump(trial: Trial, options: SynthDumpOptions = {}): Buffer {
+  const info = synthInfoFrame(trial, options);
+  const n = trial.length;
+  const duration = n > 0 ? trial.t[n - 1] - trial.t[0] : 0;
+  const infoCount = Math.ceil(duration) + 2;
+  const out = Buffer.alloc(1 + (n + infoCount) * MAX_WIRE_FRAME);
+  const enc = new FrameEncoder();
+  let o = 0;
+  out[o++] = 0x00; // the firmware's start-up flush of a half frame at the host
+  o += enc.encodeDeviceFrameInto(info, out, o);
+
+  const gScale = ((info.gyroFsDps / 32768) * Math.PI) / 180;
+  const aScale = (info.accelFsG / 32768) * STANDARD_GRAVITY;
+  const mScale = info.asa.map((a) => MAG_RES_16BIT_UT * ((a - 128) / 256 + 1));
+  const f: SampleFrame = { kind: 'sample', flags: 0, seq: 0, tUs: 0, acc: [0, 0, 0], gyr: [0, 0, 0], mag: [0, 0, 0] };
+  let lastInfoUs = n > 0 ? Math.round(trial.t[0] * 1e6) : 0;
+  let magOverflow = false;
+  for (let i = 0; i < n; i++) {
+    const tUsAbs = Math.round(trial.t[i] * 1e6);
+    if (i > 0 && tUsAbs - lastInfoUs >= INFO_PERIOD_US) {
+      o += enc.encodeDeviceFrameInto(info, out, o);
+      lastInfoUs = tUsAbs;
+    }
+    const k = 3 * i;
+    const g = trial.gyr, a = trial.acc, m = trial.mag;
+    for (let c = 0; c < 3; c++) {
+      f.gyr[c] = quantise(g[k + c], gScale);
+      f.acc[c] = quantise(a[k + c], aScale);
+    }
+    let flags = 0;
+    const magNew = i === 0 || m[k] !== m[k - 3] || m[k + 1] !== m[k - 2] || m[k + 2] !== m[k - 1];
+    if (magNew) {
+      // MPU → AK8963 axes, the inverse of m_x = m_ak_y, m_y = m_ak_x, m_z = −m_ak_z.
+      const ax = Math.round(m[k + 1] / mScale[0]);
+      const ay = Math.round(m[k] / mScale[1]);
+      const az = Math.round(-m[k + 2] / mScale[2]);
+      magOverflow = Math.abs(ax) > AK_MAX || Math.abs(ay) > AK_MAX || Math.abs(az) > AK_MAX;
+      f.mag[0] = clampAk(ax);
+      f.mag[1] = clampAk(ay);
+      f.mag[2] = clampAk(az);
+      flags |= FLAG_MAG_NEW;
+    }
+    // Like the firmware: the overflow flag sticks until the next good magnetometer sample.
+    if (magOverflow) flags |= FLAG_MAG_OVERFLOW;
+    f.flags = flags;
+    f.seq = i & 0xffff;
+    f.tUs = ((tUsAbs % 0x100000000) + 0x100000000) % 0x100000000;
+    o += enc.encodeDeviceFrameInto(f, out, o);
+  }
+  return Buffer.from(out.subarray(0, o));
+}
+
+function clampAk(c: number): number {
+  return c > AK_MAX ? AK_MAX : c < -AK_MAX ? -AK_MAX : c;
+}
+
+function resolve(
+  trial: Trial,
+  options: SynthDumpOptions,
+): { rateHz: number; gyroFsDps: number; accelFsG: number; asa: readonly number[] } {
+  const o = { ...DEFAULT_SYNTH_DUMP_OPTIONS, rateHz: Math.round(trial.rateHz), ...options };
+  checkOption(Number.isInteger(o.rateHz) && o.rateHz >= 1 && o.rateHz <= 65535, 'rateHz', 'must be an integer in 1..65535 Hz');
+  checkOption([250, 500, 1000, 2000].includes(o.gyroFsDps), 'gyroFsDps', 'must be 250, 500, 1000 or 2000 °/s');
+  checkOption([2, 4, 8, 16].includes(o.accelFsG), 'accelFsG', 'must be 2, 4, 8 or 16 g');
+  checkOption(
+    o.asa.length === 3 && o.asa.every((a) => Number.isInteger(a) && a >= 0 && a <= 255),
+    'asa',
+    'must be three integers in 0..255',
+  );
+  return o;
+}

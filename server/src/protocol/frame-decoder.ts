@@ -1,0 +1,226 @@
+/**
+ * Wire bytes → frames (docs/protocol.md). `FrameDecoderCore` is the synchronous state machine
+ * (offline tools decode dumps through it); `FrameDecoder` wraps it as a stream Transform
+ * (bytes in, frame objects out, like the @serialport/parser-* packages).
+ *
+ * Guarantees: never throws on any input; memory is bounded (one MAX_WIRE_FRAME buffer — a run of
+ * more bytes without a 0x00 is dropped whole and counted); every frame whose wire bytes are
+ * preceded by a 0x00 (or the start of the stream) is decoded exactly once whatever came before.
+ * Bytes between two 0x00 that are not a valid frame are dropped, with one warning each, counted in
+ * exactly one of `resyncs` (not COBS, or too long: framing was lost there), `crc_errors`, or
+ * `bad_frames` (valid CRC but too short, unknown type or wrong length for its type).
+ * An unfinished frame at the end of the input is held (`pendingBytes`), neither emitted nor counted.
+ * Sequence tracking (sample frames): a forward gap adds to `lost`; a backward jump, or a smaller
+ * seq right after an info frame (beyond a short loss across the wrap), is a device reset (`resets`, warning IMU_ERR_DEVICE_RESET).
+ */
+import { Transform, type TransformCallback } from 'node:stream';
+import { cobsDecodeInto } from './cobs.js';
+import { crc16 } from './crc16.js';
+import { MAX_PACKET, MIN_PACKET, parseDevicePayload, type DeviceFrame, type PayloadParser } from './frames.js';
+import { MAX_WIRE_FRAME } from './frame-encoder.js';
+import type { ImuErrorCode } from '../errors.js';
+
+/** Decoder counters (names as in the WebSocket `status` message). */
+export interface DecoderCounters {
+  /** Bytes received. */
+  bytes: number;
+  /** Valid frames decoded (any type). */
+  frames: number;
+  /** Valid sample frames. */
+  samples: number;
+  /** Frames dropped for a CRC mismatch. */
+  crc_errors: number;
+  /** Garbage runs dropped (invalid COBS or longer than any frame). */
+  resyncs: number;
+  /** Frames with a valid CRC dropped for their type or length. */
+  bad_frames: number;
+  /** Sample frames missing according to `seq` gaps (mod 65536). */
+  lost: number;
+  /** Device resets seen in the sample sequence. */
+  resets: number;
+}
+
+/** Why something was dropped or reported; `code` is stable. */
+export interface DecoderWarning {
+  code: ImuErrorCode;
+  message: string;
+  /** Byte offset in the stream of the delimiter that ended the offending frame. */
+  offset: number;
+}
+
+/** Options of the decoder. */
+export interface FrameDecoderOptions<F> {
+  /** Payload parser; default: device→host frames. Use `parseCommandPayload` on the device side. */
+  parse?: PayloadParser<F>;
+  /** Called for each dropped frame or reset. */
+  onWarning?: (w: DecoderWarning) => void;
+}
+
+/** Fresh zeroed counters. */
+export function emptyCounters(): DecoderCounters {
+  return { bytes: 0, frames: 0, samples: 0, crc_errors: 0, resyncs: 0, bad_frames: 0, lost: 0, resets: 0 };
+}
+
+const MAX_ENCODED = MAX_WIRE_FRAME - 1;
+/** Largest seq gap across the u16 wrap still read as loss rather than a reset after an info frame. */
+const WRAP_LOSS_MAX = 256;
+
+const MESSAGES: Partial<Record<ImuErrorCode, string>> = {
+  IMU_ERR_BAD_CRC: 'frame dropped: CRC mismatch',
+  IMU_ERR_BAD_COBS: 'frame dropped: invalid COBS encoding (resync)',
+  IMU_ERR_FRAME_TOO_LONG: `frame dropped: more than ${MAX_ENCODED} bytes before a delimiter (resync)`,
+  IMU_ERR_BAD_LENGTH: 'frame dropped: wrong length for its type',
+  IMU_ERR_UNKNOWN_TYPE: 'frame dropped: unknown frame type',
+};
+
+/** Synchronous frame decoder with explicit state; see the file header for its guarantees. */
+export class FrameDecoderCore<F extends { kind: string } = DeviceFrame> {
+  readonly counters: DecoderCounters = emptyCounters();
+  private readonly parse: PayloadParser<F>;
+  private readonly onWarning: ((w: DecoderWarning) => void) | undefined;
+  /** Partial encoded frame carried across chunks. */
+  private readonly pending = new Uint8Array(MAX_ENCODED);
+  private pendingLen = 0;
+  /** The current run exceeded MAX_ENCODED; skip to the next 0x00. */
+  private overlong = false;
+  private readonly packet = new Uint8Array(MAX_PACKET);
+  private lastSeq = -1;
+  private infoSinceSample = false;
+
+  constructor(options: FrameDecoderOptions<F> = {}) {
+    this.parse = options.parse ?? (parseDevicePayload as unknown as PayloadParser<F>);
+    this.onWarning = options.onWarning;
+  }
+
+  /** Feeds `chunk`; `onFrame` is called synchronously for each decoded frame, in order. */
+  push(chunk: Uint8Array, onFrame: (frame: F) => void): void {
+    const n = chunk.length;
+    const base = this.counters.bytes;
+    this.counters.bytes += n;
+    let i = 0;
+    while (i < n) {
+      const z = chunk.indexOf(0, i);
+      if (z < 0) {
+        this.append(chunk, i, n);
+        return;
+      }
+      if (this.pendingLen === 0 && !this.overlong) {
+        // Fast path: the whole frame is inside this chunk, decode it in place.
+        if (z > i) this.decode(chunk, i, z, base + z, onFrame);
+      } else {
+        this.append(chunk, i, z);
+        if (this.overlong) this.drop('IMU_ERR_FRAME_TOO_LONG', base + z);
+        else this.decode(this.pending, 0, this.pendingLen, base + z, onFrame);
+        this.pendingLen = 0;
+        this.overlong = false;
+      }
+      i = z + 1;
+    }
+  }
+
+  /** Forgets a partial frame (e.g. after the port was reopened); counters and seq state stay. */
+  discardPartial(): void {
+    this.pendingLen = 0;
+    this.overlong = false;
+  }
+
+  /** Number of bytes of an unfinished frame currently held. */
+  get pendingBytes(): number {
+    return this.pendingLen;
+  }
+
+  private append(src: Uint8Array, start: number, end: number): void {
+    if (this.overlong) return;
+    const len = end - start;
+    if (this.pendingLen + len > MAX_ENCODED) {
+      this.overlong = true;
+      this.pendingLen = 0;
+      return;
+    }
+    this.pending.set(src.subarray(start, end), this.pendingLen);
+    this.pendingLen += len;
+  }
+
+  private decode(src: Uint8Array, start: number, end: number, offset: number, onFrame: (f: F) => void): void {
+    if (end - start > MAX_ENCODED) {
+      this.drop('IMU_ERR_FRAME_TOO_LONG', offset);
+      return;
+    }
+    const p = this.packet;
+    const len = cobsDecodeInto(src, p, start, end);
+    if (len < 0) {
+      this.drop('IMU_ERR_BAD_COBS', offset);
+      return;
+    }
+    if (len < MIN_PACKET) {
+      this.drop('IMU_ERR_BAD_LENGTH', offset);
+      return;
+    }
+    const payloadLen = len - 2;
+    if (crc16(p, 0, payloadLen) !== (p[payloadLen] | (p[payloadLen + 1] << 8))) {
+      this.drop('IMU_ERR_BAD_CRC', offset);
+      return;
+    }
+    const f = this.parse(p, payloadLen);
+    if (typeof f === 'string') {
+      this.drop(f, offset);
+      return;
+    }
+    this.counters.frames++;
+    if (f.kind === 'sample') this.trackSeq((f as unknown as { seq: number }).seq, offset);
+    else if (f.kind === 'info') this.infoSinceSample = true;
+    onFrame(f);
+  }
+
+  private trackSeq(seq: number, offset: number): void {
+    const c = this.counters;
+    c.samples++;
+    if (this.lastSeq >= 0) {
+      const gap = (seq - this.lastSeq - 1) & 0xffff;
+      // Modular backwards is always a reset; after an info frame a numerically smaller seq is one too,
+      // unless it is a short forward run across the 65535→0 wrap (a few frames lost there).
+      const backwards = gap >= 0x8000 || (this.infoSinceSample && seq < this.lastSeq && gap > WRAP_LOSS_MAX);
+      if (backwards) {
+        c.resets++;
+        this.onWarning?.({
+          code: 'IMU_ERR_DEVICE_RESET',
+          message: `device reset: sample seq went from ${this.lastSeq} to ${seq}`,
+          offset,
+        });
+      } else c.lost += gap;
+    }
+    this.lastSeq = seq;
+    this.infoSinceSample = false;
+  }
+
+  private drop(code: ImuErrorCode, offset: number): void {
+    const c = this.counters;
+    if (code === 'IMU_ERR_BAD_CRC') c.crc_errors++;
+    else if (code === 'IMU_ERR_BAD_COBS' || code === 'IMU_ERR_FRAME_TOO_LONG') c.resyncs++;
+    else c.bad_frames++;
+    this.onWarning?.({ code, message: MESSAGES[code] ?? code, offset });
+  }
+}
+
+/**
+ * Stream form: write bytes, read frame objects. Emits `'warning'` (DecoderWarning) for each
+ * dropped frame or reset; never emits `'error'` for bad input.
+ */
+export class FrameDecoder<F extends { kind: string } = DeviceFrame> extends Transform {
+  readonly core: FrameDecoderCore<F>;
+
+  constructor(options: Omit<FrameDecoderOptions<F>, 'onWarning'> = {}) {
+    super({ writableObjectMode: false, readableObjectMode: true });
+    this.core = new FrameDecoderCore<F>({ ...options, onWarning: (w) => this.emit('warning', w) });
+  }
+
+  /** Live counters of the underlying core. */
+  get counters(): DecoderCounters {
+    return this.core.counters;
+  }
+
+  override _transform(chunk: Buffer, _enc: BufferEncoding, cb: TransformCallback): void {
+    this.core.push(chunk, (f) => this.push(f));
+    cb();
+  }
+}

@@ -1,0 +1,348 @@
+/**
+ * Frame types of wire protocol v1 (docs/protocol.md) and their payload layouts: device→host
+ * frames (sample, info, ack, log) and host→device commands. A payload is `type:u8 · body`; CRC and
+ * COBS framing live in frame-encoder.ts / frame-decoder.ts. Parsers never throw: they return the
+ * frame or the stable error code of why it was rejected. Builders validate and throw on misuse.
+ */
+import { ImuError, type ImuErrorCode } from '../errors.js';
+
+/** Protocol version this code speaks (info frame `protocol`). */
+export const PROTOCOL_VERSION = 1;
+
+/** Largest payload (type + body), bytes. */
+export const MAX_PAYLOAD = 64;
+/** Largest decoded packet: payload + CRC, bytes. */
+export const MAX_PACKET = MAX_PAYLOAD + 2;
+/** Smallest decoded packet: type + CRC, bytes. */
+export const MIN_PACKET = 3;
+
+/** Frame type bytes. */
+export const FRAME_SAMPLE = 0x01;
+export const FRAME_INFO = 0x02;
+export const FRAME_ACK = 0x03;
+export const FRAME_LOG = 0x04;
+export const CMD_REQUEST_INFO = 0x10;
+export const CMD_START = 0x11;
+export const CMD_STOP = 0x12;
+export const CMD_SET_RATE = 0x13;
+export const CMD_SET_RANGES = 0x14;
+
+/** Payload lengths (type byte included). */
+export const SAMPLE_PAYLOAD_LENGTH = 26;
+export const INFO_PAYLOAD_LENGTH = 24;
+export const ACK_PAYLOAD_LENGTH = 4;
+/** Longest log text, bytes. */
+export const MAX_LOG_TEXT = MAX_PAYLOAD - 2;
+
+/** Sample `flags` bits. */
+export const FLAG_MAG_NEW = 0x01;
+export const FLAG_MAG_OVERFLOW = 0x02;
+export const FLAG_I2C_ERROR = 0x04;
+export const FLAG_OVERRUN = 0x08;
+
+/** Info `status` bits. */
+export const STATUS_STREAMING = 0x01;
+export const STATUS_MAG_PRESENT = 0x02;
+export const STATUS_IMU_OK = 0x04;
+export const STATUS_MAG_16BIT = 0x08;
+
+/** Ack `status` values. */
+export const ACK_OK = 0;
+export const ACK_BAD_ARGUMENT = 1;
+export const ACK_UNKNOWN_COMMAND = 2;
+export const ACK_BAD_LENGTH = 3;
+
+/** Log levels. */
+export const LOG_INFO = 0;
+export const LOG_WARNING = 1;
+export const LOG_ERROR = 2;
+
+/** Three raw i16 counts. */
+export type Counts3 = [number, number, number];
+
+/** 0x01: one raw sample. */
+export interface SampleFrame {
+  kind: 'sample';
+  /** `FLAG_*` bits. */
+  flags: number;
+  /** u16 sequence number, wraps. */
+  seq: number;
+  /** u32 device time, µs, wraps. */
+  tUs: number;
+  /** Accelerometer counts, MPU axes. */
+  acc: Counts3;
+  /** Gyroscope counts, MPU axes. */
+  gyr: Counts3;
+  /** Magnetometer counts, AK8963 axes, ASA not applied. */
+  mag: Counts3;
+}
+
+/** 0x02: device configuration and health. */
+export interface InfoFrame {
+  kind: 'info';
+  protocol: number;
+  /** Firmware version [major, minor, patch]. */
+  fw: [number, number, number];
+  whoAmI: number;
+  magWia: number;
+  /** `STATUS_*` bits. */
+  status: number;
+  /** Gyro full scale, °/s. */
+  gyroFsDps: number;
+  /** Accel full scale, g. */
+  accelFsG: number;
+  dlpfCfg: number;
+  /** Output sample rate, Hz. */
+  rateHz: number;
+  /** AK8963 rate, Hz (0 = off). */
+  magRateHz: number;
+  /** AK8963 fuse-ROM sensitivity adjustment, u8 each. */
+  asa: [number, number, number];
+  overruns: number;
+  i2cErrors: number;
+}
+
+/** 0x03: answer to a command. */
+export interface AckFrame {
+  kind: 'ack';
+  cmd: number;
+  /** `ACK_*` value. */
+  status: number;
+  detail: number;
+}
+
+/** 0x04: a text message from the device. */
+export interface LogFrame {
+  kind: 'log';
+  /** `LOG_*` value. */
+  level: number;
+  text: string;
+}
+
+/** Any device→host frame. */
+export type DeviceFrame = SampleFrame | InfoFrame | AckFrame | LogFrame;
+
+/** Host→device commands. */
+export type HostCommand =
+  | { kind: 'request_info' }
+  | { kind: 'start' }
+  | { kind: 'stop' }
+  | { kind: 'set_rate'; rateHz: number }
+  | { kind: 'set_ranges'; gyroFsDps: number; accelFsG: number };
+
+/** Parses a decoded payload into a frame; returns an error code instead of throwing. */
+export type PayloadParser<F> = (p: Uint8Array, len: number) => F | ImuErrorCode;
+
+const u16 = (p: Uint8Array, o: number): number => p[o] | (p[o + 1] << 8);
+const i16 = (p: Uint8Array, o: number): number => ((p[o] | (p[o + 1] << 8)) << 16) >> 16;
+const u32 = (p: Uint8Array, o: number): number =>
+  (p[o] | (p[o + 1] << 8) | (p[o + 2] << 16) | (p[o + 3] << 24)) >>> 0;
+
+/** Printable ASCII only; anything else shows as '?' so a corrupt log cannot inject control codes. */
+function asciiText(p: Uint8Array, start: number, end: number): string {
+  let s = '';
+  for (let i = start; i < end; i++) {
+    const c = p[i];
+    s += String.fromCharCode(c >= 0x20 && c < 0x7f ? c : 0x3f);
+  }
+  return s;
+}
+
+/** Parses device→host payload `p[0, len)` (type byte first). */
+export function parseDevicePayload(p: Uint8Array, len: number): DeviceFrame | ImuErrorCode {
+  switch (p[0]) {
+    case FRAME_SAMPLE:
+      if (len !== SAMPLE_PAYLOAD_LENGTH) return 'IMU_ERR_BAD_LENGTH';
+      return {
+        kind: 'sample',
+        flags: p[1],
+        seq: u16(p, 2),
+        tUs: u32(p, 4),
+        acc: [i16(p, 8), i16(p, 10), i16(p, 12)],
+        gyr: [i16(p, 14), i16(p, 16), i16(p, 18)],
+        mag: [i16(p, 20), i16(p, 22), i16(p, 24)],
+      };
+    case FRAME_INFO:
+      if (len !== INFO_PAYLOAD_LENGTH) return 'IMU_ERR_BAD_LENGTH';
+      return {
+        kind: 'info',
+        protocol: p[1],
+        fw: [p[2], p[3], p[4]],
+        whoAmI: p[5],
+        magWia: p[6],
+        status: p[7],
+        gyroFsDps: u16(p, 8),
+        accelFsG: p[10],
+        dlpfCfg: p[11],
+        rateHz: u16(p, 12),
+        magRateHz: p[14],
+        asa: [p[15], p[16], p[17]],
+        overruns: u32(p, 18),
+        i2cErrors: u16(p, 22),
+      };
+    case FRAME_ACK:
+      if (len !== ACK_PAYLOAD_LENGTH) return 'IMU_ERR_BAD_LENGTH';
+      return { kind: 'ack', cmd: p[1], status: p[2], detail: p[3] };
+    case FRAME_LOG:
+      if (len < 2 || len > MAX_PAYLOAD) return 'IMU_ERR_BAD_LENGTH';
+      return { kind: 'log', level: p[1], text: asciiText(p, 2, len) };
+    default:
+      return 'IMU_ERR_UNKNOWN_TYPE';
+  }
+}
+
+/** Parses host→device payload `p[0, len)` (what the device, or the synthetic device, receives). */
+export function parseCommandPayload(p: Uint8Array, len: number): HostCommand | ImuErrorCode {
+  switch (p[0]) {
+    case CMD_REQUEST_INFO:
+      return len === 1 ? { kind: 'request_info' } : 'IMU_ERR_BAD_LENGTH';
+    case CMD_START:
+      return len === 1 ? { kind: 'start' } : 'IMU_ERR_BAD_LENGTH';
+    case CMD_STOP:
+      return len === 1 ? { kind: 'stop' } : 'IMU_ERR_BAD_LENGTH';
+    case CMD_SET_RATE:
+      return len === 3 ? { kind: 'set_rate', rateHz: u16(p, 1) } : 'IMU_ERR_BAD_LENGTH';
+    case CMD_SET_RANGES:
+      return len === 4 ? { kind: 'set_ranges', gyroFsDps: u16(p, 1), accelFsG: p[3] } : 'IMU_ERR_BAD_LENGTH';
+    default:
+      return 'IMU_ERR_UNKNOWN_TYPE';
+  }
+}
+
+/** Command type byte of a host command. */
+export function commandType(cmd: HostCommand): number {
+  switch (cmd.kind) {
+    case 'request_info':
+      return CMD_REQUEST_INFO;
+    case 'start':
+      return CMD_START;
+    case 'stop':
+      return CMD_STOP;
+    case 'set_rate':
+      return CMD_SET_RATE;
+    case 'set_ranges':
+      return CMD_SET_RANGES;
+  }
+}
+
+function checkInt(v: number, lo: number, hi: number, field: string): number {
+  if (!Number.isInteger(v) || v < lo || v > hi) {
+    throw new ImuError('IMU_ERR_BAD_VALUE', `field '${field}' must be an integer in [${lo}, ${hi}], got ${v}`, {
+      field,
+      value: v,
+    });
+  }
+  return v;
+}
+
+function putU16(p: Uint8Array, o: number, v: number, field: string): void {
+  checkInt(v, 0, 0xffff, field);
+  p[o] = v & 0xff;
+  p[o + 1] = v >>> 8;
+}
+function putI16(p: Uint8Array, o: number, v: number, field: string): void {
+  checkInt(v, -0x8000, 0x7fff, field);
+  p[o] = v & 0xff;
+  p[o + 1] = (v >> 8) & 0xff;
+}
+function putU32(p: Uint8Array, o: number, v: number, field: string): void {
+  checkInt(v, 0, 0xffffffff, field);
+  p[o] = v & 0xff;
+  p[o + 1] = (v >>> 8) & 0xff;
+  p[o + 2] = (v >>> 16) & 0xff;
+  p[o + 3] = v >>> 24;
+}
+function putU8(p: Uint8Array, o: number, v: number, field: string): void {
+  p[o] = checkInt(v, 0, 0xff, field);
+}
+function put3(p: Uint8Array, o: number, v: readonly number[], field: string, put: typeof putU16): void {
+  if (v.length !== 3) throw new ImuError('IMU_ERR_BAD_VALUE', `field '${field}' must have 3 elements`, { field });
+  for (let k = 0; k < 3; k++) put(p, o + 2 * k, v[k], `${field}[${k}]`);
+}
+
+/**
+ * Writes the payload of device frame `f` into `out` at 0 and returns its length.
+ * Throws `IMU_ERR_BAD_VALUE` for a field out of its wire range.
+ */
+export function buildDevicePayloadInto(f: DeviceFrame, out: Uint8Array): number {
+  switch (f.kind) {
+    case 'sample':
+      out[0] = FRAME_SAMPLE;
+      putU8(out, 1, f.flags, 'flags');
+      putU16(out, 2, f.seq, 'seq');
+      putU32(out, 4, f.tUs, 'tUs');
+      put3(out, 8, f.acc, 'acc', putI16);
+      put3(out, 14, f.gyr, 'gyr', putI16);
+      put3(out, 20, f.mag, 'mag', putI16);
+      return SAMPLE_PAYLOAD_LENGTH;
+    case 'info':
+      out[0] = FRAME_INFO;
+      putU8(out, 1, f.protocol, 'protocol');
+      for (let k = 0; k < 3; k++) putU8(out, 2 + k, f.fw[k], `fw[${k}]`);
+      putU8(out, 5, f.whoAmI, 'whoAmI');
+      putU8(out, 6, f.magWia, 'magWia');
+      putU8(out, 7, f.status, 'status');
+      putU16(out, 8, f.gyroFsDps, 'gyroFsDps');
+      putU8(out, 10, f.accelFsG, 'accelFsG');
+      putU8(out, 11, f.dlpfCfg, 'dlpfCfg');
+      putU16(out, 12, f.rateHz, 'rateHz');
+      putU8(out, 14, f.magRateHz, 'magRateHz');
+      for (let k = 0; k < 3; k++) putU8(out, 15 + k, f.asa[k], `asa[${k}]`);
+      putU32(out, 18, f.overruns, 'overruns');
+      putU16(out, 22, f.i2cErrors, 'i2cErrors');
+      return INFO_PAYLOAD_LENGTH;
+    case 'ack':
+      out[0] = FRAME_ACK;
+      putU8(out, 1, f.cmd, 'cmd');
+      putU8(out, 2, f.status, 'status');
+      putU8(out, 3, f.detail, 'detail');
+      return ACK_PAYLOAD_LENGTH;
+    case 'log': {
+      out[0] = FRAME_LOG;
+      putU8(out, 1, f.level, 'level');
+      if (f.text.length > MAX_LOG_TEXT) {
+        throw new ImuError('IMU_ERR_BAD_VALUE', `field 'text' longer than ${MAX_LOG_TEXT} characters`, {
+          field: 'text',
+        });
+      }
+      for (let i = 0; i < f.text.length; i++) {
+        const c = f.text.charCodeAt(i);
+        if (c < 0x20 || c >= 0x7f) {
+          throw new ImuError('IMU_ERR_BAD_VALUE', `field 'text' must be printable ASCII`, { field: 'text' });
+        }
+        out[2 + i] = c;
+      }
+      return 2 + f.text.length;
+    }
+  }
+}
+
+/** Writes the payload of host command `c` into `out` at 0 and returns its length. */
+export function buildCommandPayloadInto(c: HostCommand, out: Uint8Array): number {
+  out[0] = commandType(c);
+  switch (c.kind) {
+    case 'request_info':
+    case 'start':
+    case 'stop':
+      return 1;
+    case 'set_rate':
+      putU16(out, 1, c.rateHz, 'rateHz');
+      return 3;
+    case 'set_ranges':
+      putU16(out, 1, c.gyroFsDps, 'gyroFsDps');
+      putU8(out, 3, c.accelFsG, 'accelFsG');
+      return 4;
+  }
+}
+
+/** Payload of device frame `f` as a new buffer. */
+export function buildDevicePayload(f: DeviceFrame): Uint8Array {
+  const out = new Uint8Array(MAX_PAYLOAD);
+  return out.subarray(0, buildDevicePayloadInto(f, out));
+}
+
+/** Payload of host command `c` as a new buffer. */
+export function buildCommandPayload(c: HostCommand): Uint8Array {
+  const out = new Uint8Array(MAX_PAYLOAD);
+  return out.subarray(0, buildCommandPayloadInto(c, out));
+}

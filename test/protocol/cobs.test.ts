@@ -1,0 +1,68 @@
+import { describe, it, expect } from 'vitest';
+import fc from 'fast-check';
+import { cobsDecode, cobsDecodeInto, cobsEncode, cobsMaxEncodedLength } from '../../server/src/protocol/cobs.js';
+
+const hex = (b: Uint8Array): string => Buffer.from(b).toString('hex');
+
+describe('COBS', () => {
+  it('encodes the textbook examples', () => {
+    expect(hex(cobsEncode(Uint8Array.of()))).toBe('01');
+    expect(hex(cobsEncode(Uint8Array.of(0x00)))).toBe('0101');
+    expect(hex(cobsEncode(Uint8Array.of(0x00, 0x00)))).toBe('010101');
+    expect(hex(cobsEncode(Uint8Array.of(0x11, 0x22, 0x00, 0x33)))).toBe('0311220233');
+    expect(hex(cobsEncode(Uint8Array.of(0x11, 0x00, 0x00, 0x00)))).toBe('0211010101');
+  });
+
+  it('round-trips runs of 253, 254, 255 and 508 non-zero bytes (block boundaries)', () => {
+    for (const n of [253, 254, 255, 256, 508, 509]) {
+      const src = new Uint8Array(n).fill(0x42);
+      const enc = cobsEncode(src);
+      expect(enc.includes(0)).toBe(false);
+      expect(enc.length).toBeLessThanOrEqual(cobsMaxEncodedLength(n));
+      expect(hex(cobsDecode(enc)!)).toBe(hex(src));
+    }
+    // 254 non-zero bytes: one full block, code 0xFF, no implied zero.
+    const enc = cobsEncode(new Uint8Array(254).fill(1));
+    expect(enc[0]).toBe(0xff);
+    expect(enc.length).toBe(255);
+  });
+
+  it('round-trips all-zero buffers', () => {
+    for (const n of [1, 2, 253, 254, 255, 600]) {
+      const src = new Uint8Array(n);
+      const enc = cobsEncode(src);
+      expect(enc.includes(0)).toBe(false);
+      expect(hex(cobsDecode(enc)!)).toBe(hex(src));
+    }
+  });
+
+  it('round-trips random buffers and never emits 0x00', () => {
+    fc.assert(
+      fc.property(fc.uint8Array({ maxLength: 700 }), (src) => {
+        const enc = cobsEncode(src);
+        expect(enc.includes(0)).toBe(false);
+        expect(enc.length).toBeLessThanOrEqual(cobsMaxEncodedLength(src.length));
+        expect(hex(cobsDecode(enc)!)).toBe(hex(src));
+      }),
+      { numRuns: 300 },
+    );
+  });
+
+  it('rejects a 0x00 inside and a code running past the end', () => {
+    expect(cobsDecode(Uint8Array.of(0x03, 0x11, 0x00))).toBeNull();
+    expect(cobsDecode(Uint8Array.of(0x05, 0x11, 0x22))).toBeNull();
+  });
+
+  it('never writes past the destination (bounded)', () => {
+    const dst = new Uint8Array(4);
+    expect(cobsDecodeInto(cobsEncode(new Uint8Array(10).fill(7)), dst)).toBe(-1);
+    expect(cobsDecodeInto(cobsEncode(Uint8Array.of(1, 0, 2, 0, 3)), dst)).toBe(-1);
+    expect(cobsDecodeInto(cobsEncode(Uint8Array.of(1, 0, 2, 0)), dst)).toBe(4);
+    fc.assert(
+      fc.property(fc.uint8Array({ maxLength: 80 }), (src) => {
+        const n = cobsDecodeInto(src, dst);
+        expect(n).toBeLessThanOrEqual(4);
+      }),
+    );
+  });
+});
