@@ -186,30 +186,40 @@ export function quatFromTwoVectors(from: Readonly<Vec3>, to: Readonly<Vec3>, out
   const ax = from[0] / na, ay = from[1] / na, az = from[2] / na;
   const bx = to[0] / nb, by = to[1] / nb, bz = to[2] / nb;
   const d = ax * bx + ay * by + az * bz;
-  if (d < -1 + 1e-12) {
+  const cx = ay * bz - az * by;
+  const cy = az * bx - ax * bz;
+  const cz = ax * by - ay * bx;
+  const c2 = cx * cx + cy * cy + cz * cz;
+  if (d < 0 && c2 < 1e-28) {
     // Opposite: any perpendicular axis; pick the one least aligned with `from` for precision.
     let px: number, py: number, pz: number;
     if (Math.abs(ax) < 0.9) [px, py, pz] = [0, -az, ay]; // from × x̂
     else [px, py, pz] = [az, 0, -ax]; // from × ŷ
     return quatNormalize([0, px, py, pz], out);
   }
-  // q = [1 + d, a × b] normalised: the half-angle construction, stable away from d = −1.
-  out[0] = 1 + d;
-  out[1] = ay * bz - az * by;
-  out[2] = az * bx - ax * bz;
-  out[3] = ax * by - ay * bx;
+  // q = [1 + d, a × b] normalised (the half-angle construction); near d = −1, 1 + d is computed
+  // as |a × b|² / (1 − d) because 1 + d itself cancels catastrophically there.
+  out[0] = d >= 0 ? 1 + d : c2 / (1 - d);
+  out[1] = cx;
+  out[2] = cy;
+  out[3] = cz;
   return quatNormalize(out, out);
 }
 
 /** Rotation angle of unit `q` in rad, in [0, π] (q and −q are the same rotation). */
 export function quatAngle(q: Readonly<Quat>): number {
-  return 2 * Math.acos(clampUnit(Math.abs(q[0])));
+  // atan2 keeps full precision near 0, where 2·acos(w) loses half the digits.
+  return 2 * Math.atan2(Math.sqrt(q[1] * q[1] + q[2] * q[2] + q[3] * q[3]), Math.abs(q[0]));
 }
 
 /** Angle in rad of the rotation between unit `a` and `b`, in [0, π]. */
 export function quatAngleBetween(a: Readonly<Quat>, b: Readonly<Quat>): number {
-  const d = a[0] * b[0] + a[1] * b[1] + a[2] * b[2] + a[3] * b[3];
-  return 2 * Math.acos(clampUnit(Math.abs(d)));
+  // Components of a* ⊗ b.
+  const w = a[0] * b[0] + a[1] * b[1] + a[2] * b[2] + a[3] * b[3];
+  const x = a[0] * b[1] - a[1] * b[0] - a[2] * b[3] + a[3] * b[2];
+  const y = a[0] * b[2] + a[1] * b[3] - a[2] * b[0] - a[3] * b[1];
+  const z = a[0] * b[3] - a[1] * b[2] + a[2] * b[1] - a[3] * b[0];
+  return 2 * Math.atan2(Math.sqrt(x * x + y * y + z * z), Math.abs(w));
 }
 
 /** Spherical linear interpolation from `a` (t = 0) to `b` (t = 1) along the shorter arc. */
@@ -262,4 +272,79 @@ export function quatFromEulerZYX(yaw: number, pitch: number, roll: number, out: 
 /** True when all four components are finite. */
 export function quatIsFinite(q: Readonly<Quat>): boolean {
   return Number.isFinite(q[0]) && Number.isFinite(q[1]) && Number.isFinite(q[2]) && Number.isFinite(q[3]);
+}
+
+/**
+ * Sensor-to-earth (ENU) orientation from one accelerometer `acc` (any unit, +up at rest) and
+ * optionally a magnetometer `mag` (any unit): the tilt makes `acc` point up; the heading puts the
+ * horizontal part of `mag` on north (+y). Without a usable `mag` the z-y'-x'' yaw is 0.
+ * A zero or non-finite `acc` gives the identity.
+ */
+export function quatFromAccMag(acc: Readonly<Vec3>, mag: Readonly<Vec3> | null, out: Quat = [1, 0, 0, 0]): Quat {
+  const an = Math.sqrt(acc[0] * acc[0] + acc[1] * acc[1] + acc[2] * acc[2]);
+  if (!(an > 1e-300) || !Number.isFinite(an)) return quatIdentity(out);
+  const ux = acc[0] / an, uy = acc[1] / an, uz = acc[2] / an;
+  if (mag !== null) {
+    // east = mag × up, north = up × east: the rows of the sensor-to-earth rotation matrix.
+    let ex = mag[1] * uz - mag[2] * uy;
+    let ey = mag[2] * ux - mag[0] * uz;
+    let ez = mag[0] * uy - mag[1] * ux;
+    const en = Math.sqrt(ex * ex + ey * ey + ez * ez);
+    if (en > 1e-9 * Math.sqrt(mag[0] * mag[0] + mag[1] * mag[1] + mag[2] * mag[2]) && Number.isFinite(en)) {
+      ex /= en;
+      ey /= en;
+      ez /= en;
+      const nx = uy * ez - uz * ey;
+      const ny = uz * ex - ux * ez;
+      const nz = ux * ey - uy * ex;
+      return quatFromRotationMatrix(ex, ey, ez, nx, ny, nz, ux, uy, uz, out);
+    }
+  }
+  // No heading: yaw 0 in z-y'-x'' (acc = g·[−sin p, cos p sin r, cos p cos r]).
+  const pitch = Math.atan2(-ux, Math.sqrt(uy * uy + uz * uz));
+  const roll = Math.atan2(uy, uz);
+  return quatFromEulerZYX(0, pitch, roll, out);
+}
+
+/** Unit quaternion of the rotation matrix given row by row (`m00 m01 m02 m10 … m22`, orthonormal). */
+export function quatFromRotationMatrix(
+  m00: number, m01: number, m02: number,
+  m10: number, m11: number, m12: number,
+  m20: number, m21: number, m22: number,
+  out: Quat = [1, 0, 0, 0],
+): Quat {
+  // Shepperd's method: divide by the largest of the four diagonal combinations for precision.
+  const tr = m00 + m11 + m22;
+  if (tr > 0) {
+    const s = 2 * Math.sqrt(1 + tr);
+    out[0] = s / 4;
+    out[1] = (m21 - m12) / s;
+    out[2] = (m02 - m20) / s;
+    out[3] = (m10 - m01) / s;
+  } else if (m00 > m11 && m00 > m22) {
+    const s = 2 * Math.sqrt(1 + m00 - m11 - m22);
+    out[0] = (m21 - m12) / s;
+    out[1] = s / 4;
+    out[2] = (m01 + m10) / s;
+    out[3] = (m02 + m20) / s;
+  } else if (m11 > m22) {
+    const s = 2 * Math.sqrt(1 + m11 - m00 - m22);
+    out[0] = (m02 - m20) / s;
+    out[1] = (m01 + m10) / s;
+    out[2] = s / 4;
+    out[3] = (m12 + m21) / s;
+  } else {
+    const s = 2 * Math.sqrt(1 + m22 - m00 - m11);
+    out[0] = (m10 - m01) / s;
+    out[1] = (m02 + m20) / s;
+    out[2] = (m12 + m21) / s;
+    out[3] = s / 4;
+  }
+  if (out[0] < 0) {
+    out[0] = -out[0];
+    out[1] = -out[1];
+    out[2] = -out[2];
+    out[3] = -out[3];
+  }
+  return quatNormalize(out, out);
 }

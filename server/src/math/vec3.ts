@@ -78,7 +78,15 @@ export function vec3Norm(a: Readonly<Vec3>): number {
  */
 export function vec3Normalize(a: Readonly<Vec3>, out: Vec3 = [0, 0, 0]): Vec3 {
   const n = vec3Norm(a);
-  if (!(n > 1e-300) || !Number.isFinite(n)) return vec3Set(out, 0, 0, 0);
+  if (!Number.isFinite(n)) return vec3Set(out, 0, 0, 0);
+  if (!(n > 1e-150)) {
+    // The squares underflow for tiny vectors: rescale by the largest component first.
+    const m = Math.max(Math.abs(a[0]), Math.abs(a[1]), Math.abs(a[2]));
+    if (!(m > 0)) return vec3Set(out, 0, 0, 0);
+    const x = a[0] / m, y = a[1] / m, z = a[2] / m;
+    const k = 1 / Math.sqrt(x * x + y * y + z * z);
+    return vec3Set(out, x * k, y * k, z * k);
+  }
   return vec3Scale(a, 1 / n, out);
 }
 

@@ -1,0 +1,135 @@
+/**
+ * Second-order Butterworth low-pass over a fixed number of channels, with a mean-initialised start:
+ * for the first `tau` seconds it outputs the running mean of its input and then starts in steady
+ * state at that mean, so the output is right from the first sample instead of ringing up from 0.
+ */
+import { ImuError } from '../errors.js';
+
+/** JSON state of a {@link ButterworthLowpass}. */
+export interface ButterworthLowpassState {
+  /** Direct-form-II-transposed states, two per channel. */
+  z: number[];
+  /** Per-channel sums during the start-up averaging. */
+  sum: number[];
+  /** Samples averaged so far (0 once running). */
+  count: number;
+  /** Seconds averaged so far. */
+  elapsed: number;
+  /** Whether the start-up averaging is over. */
+  running: boolean;
+}
+
+export class ButterworthLowpass {
+  readonly channels: number = 1;
+  private tau = 0;
+  private dt = 0;
+  private b0 = 1;
+  private b1 = 0;
+  private b2 = 0;
+  private a1 = 0;
+  private a2 = 0;
+  private readonly z: Float64Array = new Float64Array(0);
+  private readonly sum: Float64Array = new Float64Array(0);
+  private count = 0;
+  private elapsed = 0;
+  private running = false;
+
+  /** `channels` ≥ 1, time constant `tau` s (0 = pass-through), sample period `dt` s. */
+  constructor(channels: number, tau: number, dt: number) {
+    this.channels = channels;
+    this.tau = tau;
+    this.z = new Float64Array(2 * channels);
+    this.sum = new Float64Array(channels);
+    this.configure(tau, dt);
+  }
+
+  /** Sets time constant `tau` s and sample period `dt` s; recomputes coefficients (state kept). */
+  configure(tau: number, dt: number): void {
+    this.tau = tau;
+    this.dt = dt;
+    if (!(tau > 0)) {
+      this.b0 = 1;
+      this.b1 = this.b2 = this.a1 = this.a2 = 0;
+      return;
+    }
+    // Bilinear transform of a 2nd-order Butterworth with cut-off fc = √2 / (2π τ).
+    const fc = Math.SQRT2 / (2 * Math.PI) / tau;
+    const c = Math.tan(Math.PI * fc * dt);
+    const d = c * c + Math.SQRT2 * c + 1;
+    this.b0 = (c * c) / d;
+    this.b1 = 2 * this.b0;
+    this.b2 = this.b0;
+    this.a1 = (2 * (c * c - 1)) / d;
+    this.a2 = (1 - Math.SQRT2 * c + c * c) / d;
+  }
+
+  /** Current sample period, s. */
+  get period(): number {
+    return this.dt;
+  }
+
+  /** Filters one sample `x` (length ≥ channels) into `out`; non-allocating. */
+  step(x: ArrayLike<number>, out: { [i: number]: number }): void {
+    const n = this.channels;
+    if (!(this.tau > 0)) {
+      for (let i = 0; i < n; i++) out[i] = x[i];
+      return;
+    }
+    if (!this.running) {
+      this.count++;
+      this.elapsed += this.dt;
+      for (let i = 0; i < n; i++) {
+        this.sum[i] += x[i];
+        out[i] = this.sum[i] / this.count;
+      }
+      if (this.elapsed >= this.tau) {
+        for (let i = 0; i < n; i++) this.initialise(i, out[i]);
+        this.running = true;
+        this.count = 0;
+        this.elapsed = 0;
+        this.sum.fill(0);
+      }
+      return;
+    }
+    const z = this.z;
+    const b0 = this.b0, b1 = this.b1, b2 = this.b2, a1 = this.a1, a2 = this.a2;
+    for (let i = 0; i < n; i++) {
+      const xi = x[i];
+      const y = b0 * xi + z[2 * i];
+      z[2 * i] = b1 * xi - a1 * y + z[2 * i + 1];
+      z[2 * i + 1] = b2 * xi - a2 * y;
+      out[i] = y;
+    }
+  }
+
+  /** Steady state for a constant input `v` on channel `i`. */
+  private initialise(i: number, v: number): void {
+    this.z[2 * i] = v * (1 - this.b0);
+    this.z[2 * i + 1] = v * (this.b2 - this.a2);
+  }
+
+  /** Back to the start-up averaging. */
+  reset(): void {
+    this.z.fill(0);
+    this.sum.fill(0);
+    this.count = 0;
+    this.elapsed = 0;
+    this.running = false;
+  }
+
+  getState(): ButterworthLowpassState {
+    return { z: Array.from(this.z), sum: Array.from(this.sum), count: this.count, elapsed: this.elapsed, running: this.running };
+  }
+
+  /** Restores a state from {@link getState}; throws `IMU_ERR_BAD_OPTION` on a shape mismatch. */
+  setState(s: ButterworthLowpassState): void {
+    if (!s || !Array.isArray(s.z) || s.z.length !== 2 * this.channels || !Array.isArray(s.sum) || s.sum.length !== this.channels) {
+      throw new ImuError('IMU_ERR_BAD_OPTION', `option 'state': low-pass state needs ${2 * this.channels} z and ${this.channels} sum values`, { option: 'state' });
+    }
+    this.z.set(s.z);
+    this.sum.set(s.sum);
+    this.count = Number(s.count);
+    this.elapsed = Number(s.elapsed);
+    this.running = Boolean(s.running);
+  }
+}

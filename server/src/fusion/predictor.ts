@@ -1,0 +1,102 @@
+/**
+ * Orientation prediction for latency hiding (as in VR head tracking): extrapolate the current
+ * estimate over a horizon with a constant body rate, optionally a constant angular acceleration.
+ */
+import { quatCopy, quatFromRotationVector, quatMultiply, type Quat } from '../math/quat.js';
+import { vec3Copy, vec3IsFinite, vec3Set, type Vec3 } from '../math/vec3.js';
+import { checkOption } from '../errors.js';
+
+const step: Quat = [1, 0, 0, 0];
+const rotVec: Vec3 = [0, 0, 0];
+
+/**
+ * `q` extrapolated by `horizonS` s with body rate `rate` (rad/s, sensor frame) and optional
+ * constant angular acceleration `rateDot` (rad/s²). Rotation vector from the second-order Magnus
+ * expansion ω·h + ½·ω̇·h² + (h³/12)·(ω × ω̇), exact for a constant rate. Non-finite inputs → `q` unchanged.
+ */
+export function predictOrientation(
+  q: Readonly<Quat>,
+  rate: Readonly<Vec3>,
+  horizonS: number,
+  out: Quat = [1, 0, 0, 0],
+  rateDot?: Readonly<Vec3>,
+): Quat {
+  if (horizonS === 0 || !Number.isFinite(horizonS) || !vec3IsFinite(rate)) return quatCopy(q, out);
+  const h = horizonS;
+  vec3Set(rotVec, rate[0] * h, rate[1] * h, rate[2] * h);
+  if (rateDot !== undefined && vec3IsFinite(rateDot)) {
+    const h2 = 0.5 * h * h;
+    const h3 = (h * h * h) / 12;
+    rotVec[0] += rateDot[0] * h2 + h3 * (rate[1] * rateDot[2] - rate[2] * rateDot[1]);
+    rotVec[1] += rateDot[1] * h2 + h3 * (rate[2] * rateDot[0] - rate[0] * rateDot[2]);
+    rotVec[2] += rateDot[2] * h2 + h3 * (rate[0] * rateDot[1] - rate[1] * rateDot[0]);
+  }
+  quatFromRotationVector(rotVec, step);
+  return quatMultiply(q, step, out);
+}
+
+/** Params of {@link AngularRateEstimator}. */
+export interface AngularRateEstimatorParams {
+  /** Time constant of the first-order low-pass on the rate and on its derivative, s, ≥ 0; default 0.02. */
+  tau: number;
+}
+
+export const DEFAULT_ANGULAR_RATE_ESTIMATOR_PARAMS: Readonly<AngularRateEstimatorParams> = Object.freeze({ tau: 0.02 });
+
+/** Low-passed angular rate and angular acceleration from successive rate samples, for {@link predictOrientation}. */
+export class AngularRateEstimator {
+  private readonly params: AngularRateEstimatorParams;
+  private readonly rate: Vec3 = [0, 0, 0];
+  private readonly rateDot: Vec3 = [0, 0, 0];
+  private started = false;
+  private setupDt = NaN;
+  /** Low-pass gain per sample, dt / (τ + dt). */
+  private gain = 1;
+
+  constructor(params?: Partial<AngularRateEstimatorParams>) {
+    this.params = { ...DEFAULT_ANGULAR_RATE_ESTIMATOR_PARAMS, ...params };
+    checkOption(Number.isFinite(this.params.tau) && this.params.tau >= 0, 'tau', 'must be a finite number ≥ 0 s');
+  }
+
+  /** Adds one rate sample `rate` (rad/s) taken `dt` s after the previous one; bad input is skipped. */
+  update(rate: Readonly<Vec3>, dt: number): void {
+    if (!vec3IsFinite(rate)) return;
+    if (!this.started) {
+      vec3Copy(rate, this.rate);
+      this.started = true;
+      return;
+    }
+    if (!(dt > 0) || !Number.isFinite(dt)) return;
+    if (dt !== this.setupDt) this.setup(dt);
+    const k = this.gain;
+    for (let i = 0; i < 3; i++) {
+      const prev = this.rate[i];
+      const next = prev + k * (rate[i] - prev);
+      this.rate[i] = next;
+      this.rateDot[i] += k * ((next - prev) / dt - this.rateDot[i]);
+    }
+  }
+
+  /** Low-passed rate, rad/s. */
+  getRate(out: Vec3 = [0, 0, 0]): Vec3 {
+    return vec3Copy(this.rate, out);
+  }
+
+  /** Low-passed angular acceleration, rad/s². */
+  getRateDot(out: Vec3 = [0, 0, 0]): Vec3 {
+    return vec3Copy(this.rateDot, out);
+  }
+
+  /** Forgets the history. */
+  reset(): void {
+    vec3Set(this.rate, 0, 0, 0);
+    vec3Set(this.rateDot, 0, 0, 0);
+    this.started = false;
+  }
+
+  /** Derives the low-pass gain for sample period `dt` s. */
+  private setup(dt: number): void {
+    this.gain = dt / (this.params.tau + dt);
+    this.setupDt = dt;
+  }
+}

@@ -1,0 +1,117 @@
+/**
+ * Rest detection as in VQF: the sensor is at rest when, for at least `minT` seconds, gyro and
+ * accelerometer stay close to their own low-passed values and the low-passed rate is small
+ * enough to be a bias (a slow steady rotation is not rest).
+ */
+import type { Vec3 } from '../math/vec3.js';
+import { ButterworthLowpass, type ButterworthLowpassState } from './butterworth-lowpass.js';
+import { ImuError } from '../errors.js';
+
+/** Thresholds in SI units. */
+export interface RestDetectorConfig {
+  /** Minimum quiet time before rest is declared, s. */
+  minT: number;
+  /** Time constant of the low-passes the deviations are taken from, s. */
+  filterTau: number;
+  /** Gyro deviation threshold, rad/s. */
+  thGyr: number;
+  /** Accelerometer deviation threshold, m/s². */
+  thAcc: number;
+  /** Largest low-passed rate per axis still taken for bias, rad/s. */
+  maxBias: number;
+}
+
+/** JSON state of a {@link RestDetector}. */
+export interface RestDetectorState {
+  rest: boolean;
+  restT: number;
+  gyrLp: number[];
+  accLp: number[];
+  gyrFilter: ButterworthLowpassState;
+  accFilter: ButterworthLowpassState;
+}
+
+export class RestDetector {
+  private cfg: RestDetectorConfig;
+  private readonly gyrFilter: ButterworthLowpass;
+  private readonly accFilter: ButterworthLowpass;
+  /** Low-passed gyro, rad/s (the bias measurement at rest). */
+  readonly gyrLp: Vec3 = [0, 0, 0];
+  private readonly accLp: Vec3 = [0, 0, 0];
+  /** Whether the sensor is at rest now. */
+  rest = false;
+  private restT = 0;
+
+  constructor(cfg: RestDetectorConfig, dt: number) {
+    this.cfg = { ...cfg };
+    this.gyrFilter = new ButterworthLowpass(3, cfg.filterTau, dt);
+    this.accFilter = new ButterworthLowpass(3, cfg.filterTau, dt);
+  }
+
+  /** New thresholds and/or sample period `dt` s. */
+  configure(cfg: RestDetectorConfig, dt: number): void {
+    this.cfg = { ...cfg };
+    this.gyrFilter.configure(cfg.filterTau, dt);
+    this.accFilter.configure(cfg.filterTau, dt);
+  }
+
+  /** Feeds one gyro sample, rad/s. */
+  updateGyr(gyr: Readonly<Vec3>): void {
+    const lp = this.gyrLp;
+    this.gyrFilter.step(gyr, lp);
+    const dx = gyr[0] - lp[0], dy = gyr[1] - lp[1], dz = gyr[2] - lp[2];
+    const m = this.cfg.maxBias;
+    if (dx * dx + dy * dy + dz * dz >= this.cfg.thGyr * this.cfg.thGyr || Math.abs(lp[0]) > m || Math.abs(lp[1]) > m || Math.abs(lp[2]) > m) {
+      this.restT = 0;
+      this.rest = false;
+    }
+  }
+
+  /** Feeds one accelerometer sample, m/s², taken `dt` s after the previous one. */
+  updateAcc(acc: Readonly<Vec3>, dt: number): void {
+    const lp = this.accLp;
+    this.accFilter.step(acc, lp);
+    const dx = acc[0] - lp[0], dy = acc[1] - lp[1], dz = acc[2] - lp[2];
+    if (dx * dx + dy * dy + dz * dz >= this.cfg.thAcc * this.cfg.thAcc) {
+      this.restT = 0;
+      this.rest = false;
+    } else {
+      this.restT += dt;
+      if (this.restT >= this.cfg.minT) this.rest = true;
+    }
+  }
+
+  reset(): void {
+    this.gyrFilter.reset();
+    this.accFilter.reset();
+    this.gyrLp.fill(0);
+    this.accLp.fill(0);
+    this.rest = false;
+    this.restT = 0;
+  }
+
+  getState(): RestDetectorState {
+    return {
+      rest: this.rest,
+      restT: this.restT,
+      gyrLp: [...this.gyrLp],
+      accLp: [...this.accLp],
+      gyrFilter: this.gyrFilter.getState(),
+      accFilter: this.accFilter.getState(),
+    };
+  }
+
+  setState(s: RestDetectorState): void {
+    if (!s || !Array.isArray(s.gyrLp) || s.gyrLp.length !== 3 || !Array.isArray(s.accLp) || s.accLp.length !== 3) {
+      throw new ImuError('IMU_ERR_BAD_OPTION', "option 'state': rest detector state is malformed", { option: 'state' });
+    }
+    this.gyrFilter.setState(s.gyrFilter);
+    this.accFilter.setState(s.accFilter);
+    for (let i = 0; i < 3; i++) {
+      this.gyrLp[i] = Number(s.gyrLp[i]);
+      this.accLp[i] = Number(s.accLp[i]);
+    }
+    this.rest = Boolean(s.rest);
+    this.restT = Number(s.restT);
+  }
+}

@@ -1,0 +1,89 @@
+import { describe, it, expect } from 'vitest';
+import { join } from 'node:path';
+import { smoothOffline } from '../../server/src/fusion/offline-smoother.js';
+import { VqfFilter } from '../../server/src/fusion/vqf-filter.js';
+import { readTrial } from '../../server/src/dataset/trial-reader.js';
+import { scoreTrial } from '../../server/src/dataset/broad-metric.js';
+import { ImuError } from '../../server/src/errors.js';
+import { quatIntegrateGyro, quatRotateInverse, quatAngleBetween, type Quat } from '../../server/src/math/quat.js';
+import type { Vec3 } from '../../server/src/math/vec3.js';
+
+/** Synthetic recording: 5 s still, then slow rotation, gyro bias 0.015 rad/s on each axis. */
+function synthetic(seconds: number, dt: number): { input: Parameters<typeof smoothOffline>[0]; truth: Float64Array } {
+  const n = Math.round(seconds / dt);
+  const t = new Float64Array(n), gyr = new Float64Array(3 * n), acc = new Float64Array(3 * n), mag = new Float64Array(3 * n);
+  const truth = new Float64Array(4 * n);
+  let q: Quat = [1, 0, 0, 0];
+  const w: Vec3 = [0, 0, 0], a: Vec3 = [0, 0, 0], m: Vec3 = [0, 0, 0];
+  for (let i = 0; i < n; i++) {
+    const ti = i * dt;
+    const on = ti > 5 ? 1 : 0;
+    w[0] = on * 0.3 * Math.sin(0.5 * ti); w[1] = on * 0.4 * Math.cos(0.3 * ti); w[2] = on * 0.5 * Math.sin(0.2 * ti);
+    q = quatIntegrateGyro(q, w, dt);
+    quatRotateInverse(q, [0, 0, 9.81], a);
+    quatRotateInverse(q, [0, 20, -40], m);
+    t[i] = ti;
+    for (let k = 0; k < 3; k++) { gyr[3 * i + k] = w[k] + 0.015; acc[3 * i + k] = a[k]; mag[3 * i + k] = m[k]; }
+    truth.set(q, 4 * i);
+  }
+  return { input: { t, gyr, acc, mag, length: n }, truth };
+}
+
+function maxError(est: Float64Array, truth: Float64Array, from: number, to: number): number {
+  let worst = 0;
+  for (let i = from; i < to; i++) {
+    const a = Array.from(est.subarray(4 * i, 4 * i + 4)) as Quat;
+    const b = Array.from(truth.subarray(4 * i, 4 * i + 4)) as Quat;
+    worst = Math.max(worst, quatAngleBetween(a, b));
+  }
+  return (worst * 180) / Math.PI;
+}
+
+describe('smoothOffline', () => {
+  it('is accurate from the first second where the online filter still lacks the bias (9D, synthetic)', () => {
+    const dt = 0.01;
+    const { input, truth } = synthetic(120, dt);
+    const off = smoothOffline(input, { useMag: true });
+    const f = new VqfFilter({ restBiasEstEnabled: false });
+    const online = new Float64Array(4 * input.length);
+    const q: Quat = [1, 0, 0, 0];
+    for (let i = 0; i < input.length; i++) {
+      const g = Array.from(input.gyr.subarray(3 * i, 3 * i + 3)) as Vec3;
+      const a = Array.from(input.acc.subarray(3 * i, 3 * i + 3)) as Vec3;
+      const m = Array.from(input.mag.subarray(3 * i, 3 * i + 3)) as Vec3;
+      f.update(g, a, m, dt);
+      online.set(f.getQuat(q), 4 * i);
+    }
+    const window = [Math.round(10 / dt), Math.round(40 / dt)] as const;
+    expect(maxError(online, truth, ...window)).toBeGreaterThan(1);
+    expect(maxError(off, truth, ...window)).toBeLessThan(0.5);
+    expect(maxError(off, truth, 0, input.length)).toBeLessThan(0.5);
+  });
+
+  it('beats the online filter on a real trial, 9D and 6D', () => {
+    const tr = readTrial(join(__dirname, '../../data/broad/16_undisturbed_fast_translation_B.csv.gz'));
+    const f = new VqfFilter();
+    const est = new Float64Array(4 * tr.length);
+    const q: Quat = [1, 0, 0, 0];
+    for (let i = 0; i < tr.length; i++) {
+      const g = Array.from(tr.gyr.subarray(3 * i, 3 * i + 3)) as Vec3;
+      const a = Array.from(tr.acc.subarray(3 * i, 3 * i + 3)) as Vec3;
+      f.update(g, a, null, 0.0035);
+      est.set(f.getQuat(q), 4 * i);
+    }
+    const on6 = scoreTrial(est, tr, { sixD: true });
+    const off6 = scoreTrial(smoothOffline(tr, { useMag: false }), tr, { sixD: true });
+    const off9 = scoreTrial(smoothOffline(tr, { useMag: true }), tr, { sixD: false });
+    expect(off6.inclination_deg).toBeLessThan(on6.inclination_deg);
+    expect(off6.total_deg).toBeLessThan(on6.total_deg);
+    expect(off9.total_deg).toBeLessThan(1);
+  });
+
+  it('rejects too-short or inconsistent input with IMU_ERR_BAD_OPTION', () => {
+    const z = new Float64Array(3);
+    const code = (fn: () => void): unknown => { try { fn(); } catch (e) { return e instanceof ImuError ? e.code : e; } return 'no error'; };
+    expect(code(() => smoothOffline({ t: new Float64Array(1), gyr: z, acc: z, mag: z, length: 1 }, { useMag: false }))).toBe('IMU_ERR_BAD_OPTION');
+    expect(code(() => smoothOffline({ t: new Float64Array(2), gyr: z, acc: z, mag: z, length: 2 }, { useMag: false }))).toBe('IMU_ERR_BAD_OPTION');
+    expect(code(() => smoothOffline({ t: new Float64Array(2), gyr: new Float64Array(6), acc: new Float64Array(6), mag: new Float64Array(6), length: 2 }, { useMag: true, params: { tauAcc: -1 } }))).toBe('IMU_ERR_BAD_OPTION');
+  });
+});

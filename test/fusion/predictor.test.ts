@@ -1,0 +1,73 @@
+import { describe, it, expect } from 'vitest';
+import { AngularRateEstimator, predictOrientation } from '../../server/src/fusion/predictor.js';
+import { quatAngleBetween, quatFromAxisAngle, quatIntegrateGyro, quatMultiply, type Quat } from '../../server/src/math/quat.js';
+import type { Vec3 } from '../../server/src/math/vec3.js';
+
+const q0 = quatFromAxisAngle([0.2, -0.7, 0.4], 1.1);
+
+describe('predictOrientation', () => {
+  it('is exact for a constant rotation (body frame)', () => {
+    const rate: Vec3 = [0.5, -2, 3];
+    const h = 0.05;
+    const w = Math.hypot(...rate);
+    const truth = quatMultiply(q0, quatFromAxisAngle(rate, w * h));
+    expect(quatAngleBetween(predictOrientation(q0, rate, h), truth)).toBeLessThan(1e-14);
+  });
+
+  it('zero horizon, and non-finite inputs, leave q unchanged (out may alias q)', () => {
+    expect(predictOrientation(q0, [1, 2, 3], 0)).toEqual(q0);
+    expect(predictOrientation(q0, [NaN, 2, 3], 0.02)).toEqual(q0);
+    expect(predictOrientation(q0, [1, 2, 3], NaN)).toEqual(q0);
+    const q: Quat = [...q0];
+    predictOrientation(q, [0, 0, 1], 0.1, q);
+    expect(quatAngleBetween(q, q0)).toBeCloseTo(0.1, 12);
+  });
+
+  it('with constant angular acceleration matches fine numerical integration to third order', () => {
+    const rate: Vec3 = [2, -1, 0.5];
+    const acc: Vec3 = [-20, 30, 10];
+    const h = 0.05;
+    let q: Quat = [...q0];
+    const n = 20000;
+    for (let i = 0; i < n; i++) {
+      const t = (i + 0.5) * (h / n);
+      q = quatIntegrateGyro(q, [rate[0] + acc[0] * t, rate[1] + acc[1] * t, rate[2] + acc[2] * t], h / n, q);
+    }
+    const withAcc = quatAngleBetween(predictOrientation(q0, rate, h, undefined, acc), q);
+    const withoutAcc = quatAngleBetween(predictOrientation(q0, rate, h), q);
+    expect(withAcc).toBeLessThan(1e-5); // next Magnus term is O(h⁵)
+    expect(withoutAcc).toBeGreaterThan(0.02);
+    // The h³ commutator term matters: dropping it is worse.
+    const noCommutator = quatAngleBetween(
+      predictOrientation(q0, [rate[0] + acc[0] * h / 2, rate[1] + acc[1] * h / 2, rate[2] + acc[2] * h / 2], h),
+      q,
+    );
+    expect(withAcc).toBeLessThan(noCommutator / 10);
+  });
+});
+
+describe('AngularRateEstimator', () => {
+  it('follows a linear ramp: rate lags by about τ·slope, derivative converges to the slope', () => {
+    const est = new AngularRateEstimator({ tau: 0.01 });
+    const slope: Vec3 = [1, -2, 0.5];
+    const dt = 0.001;
+    for (let i = 0; i <= 1000; i++) est.update([slope[0] * i * dt, slope[1] * i * dt, slope[2] * i * dt], dt);
+    const d = est.getRateDot();
+    const r = est.getRate();
+    for (let k = 0; k < 3; k++) {
+      expect(d[k]).toBeCloseTo(slope[k], 6);
+      expect(r[k]).toBeCloseTo(slope[k] * (1 - 0.01), 3);
+    }
+  });
+
+  it('skips bad samples, rejects a bad tau, resets', () => {
+    const est = new AngularRateEstimator();
+    est.update([1, 1, 1], 0.01);
+    est.update([NaN, 0, 0], 0.01);
+    est.update([1, 1, 1], -1);
+    expect(est.getRate()).toEqual([1, 1, 1]);
+    est.reset();
+    expect(est.getRate()).toEqual([0, 0, 0]);
+    expect(() => new AngularRateEstimator({ tau: -1 })).toThrowError(expect.objectContaining({ code: 'IMU_ERR_BAD_OPTION' }));
+  });
+});
