@@ -26,7 +26,7 @@ describe('filter registry', () => {
 
   it('creates working filters with params over the defaults', () => {
     const f = createFilter('madgwick', { beta: 0.2, useMag: false });
-    expect(f.getParams()).toEqual({ beta: 0.2, useMag: false });
+    expect(f.getParams()).toEqual({ ...listFilters()[1].defaultParams, beta: 0.2, useMag: false });
     expect(f.usesMag).toBe(false);
     for (const name of NAMES) {
       const g = createFilter(name);
