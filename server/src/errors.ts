@@ -26,7 +26,10 @@ export type ImuErrorCode =
   | 'IMU_ERR_CALIBRATION'
   | 'IMU_ERR_UNKNOWN_FILTER'
   | 'IMU_ERR_INTERNAL'
-  | 'IMU_ERR_TIME_JUMP';
+  | 'IMU_ERR_TIME_JUMP'
+  // Page-side (web/js/ws-client.js): a command could not reach the bridge or got no reply.
+  | 'IMU_ERR_DISCONNECTED'
+  | 'IMU_ERR_TIMEOUT';
 
 /** An Error with a stable `code` and optional structured details. */
 export class ImuError extends Error {

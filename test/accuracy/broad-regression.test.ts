@@ -29,28 +29,28 @@ function runOnline(tr: Trial, useMag: boolean): Float64Array {
   return est;
 }
 
-// Thresholds sit a little above the measured means (9D 2.27°/0.71°, 6D incl 0.71°, offline 9D 2.22°/0.55°).
+// Thresholds sit a little above the measured means (9D 2.27°/0.694°, 6D incl 0.694° heading 1.80°, offline 9D 1.73°/0.55°).
 describe('accuracy on the ten bundled BROAD trials (mean of per-trial RMSE)', () => {
   it('has all ten trials', () => {
     expect(trials.length).toBe(10);
   });
 
-  it('online VQF 9D: total ≤ 2.35°, inclination ≤ 0.75°', () => {
+  it('online VQF 9D: total ≤ 2.3°, inclination ≤ 0.7°', () => {
     const s = meanScore(trials.map((tr) => scoreTrial(runOnline(tr, true), tr, { sixD: false })));
-    expect(s.total_deg).toBeLessThan(2.35);
-    expect(s.inclination_deg).toBeLessThan(0.75);
+    expect(s.total_deg).toBeLessThan(2.3);
+    expect(s.inclination_deg).toBeLessThan(0.7);
   });
 
-  it('online VQF 6D: inclination ≤ 0.75°, heading (offset removed) ≤ 1.85°', () => {
+  it('online VQF 6D: inclination ≤ 0.7°, heading (offset removed) ≤ 1.85°', () => {
     const s = meanScore(trials.map((tr) => scoreTrial(runOnline(tr, false), tr, { sixD: true })));
-    expect(s.inclination_deg).toBeLessThan(0.75);
+    expect(s.inclination_deg).toBeLessThan(0.7);
     expect(s.heading_deg).toBeLessThan(1.85);
   });
 
-  it('offline smoother 9D: total ≤ 2.3°, inclination ≤ 0.6°', () => {
+  it('offline smoother 9D: total ≤ 1.8°, inclination ≤ 0.6°', () => {
     const scores: ErrorScore[] = trials.map((tr) => scoreTrial(smoothOffline(tr, { useMag: true }), tr, { sixD: false }));
     const s = meanScore(scores);
-    expect(s.total_deg).toBeLessThan(2.3);
+    expect(s.total_deg).toBeLessThan(1.8);
     expect(s.inclination_deg).toBeLessThan(0.6);
   });
 });

@@ -8,8 +8,10 @@ import { ImuError } from '../../server/src/errors.js';
 import { quatIntegrateGyro, quatRotateInverse, quatAngleBetween, type Quat } from '../../server/src/math/quat.js';
 import type { Vec3 } from '../../server/src/math/vec3.js';
 
+const DEG = Math.PI / 180;
+
 /** Synthetic recording: 5 s still, then slow rotation, gyro bias 0.015 rad/s on each axis. */
-function synthetic(seconds: number, dt: number): { input: Parameters<typeof smoothOffline>[0]; truth: Float64Array } {
+function synthetic(seconds: number, dt: number, field: (t: number) => Vec3 = () => [0, 20, -40]): { input: Parameters<typeof smoothOffline>[0]; truth: Float64Array } {
   const n = Math.round(seconds / dt);
   const t = new Float64Array(n), gyr = new Float64Array(3 * n), acc = new Float64Array(3 * n), mag = new Float64Array(3 * n);
   const truth = new Float64Array(4 * n);
@@ -21,7 +23,7 @@ function synthetic(seconds: number, dt: number): { input: Parameters<typeof smoo
     w[0] = on * 0.3 * Math.sin(0.5 * ti); w[1] = on * 0.4 * Math.cos(0.3 * ti); w[2] = on * 0.5 * Math.sin(0.2 * ti);
     q = quatIntegrateGyro(q, w, dt);
     quatRotateInverse(q, [0, 0, 9.81], a);
-    quatRotateInverse(q, [0, 20, -40], m);
+    quatRotateInverse(q, field(ti), m);
     t[i] = ti;
     for (let k = 0; k < 3; k++) { gyr[3 * i + k] = w[k] + 0.015; acc[3 * i + k] = a[k]; mag[3 * i + k] = m[k]; }
     truth.set(q, 4 * i);
@@ -79,11 +81,25 @@ describe('smoothOffline', () => {
     expect(off9.total_deg).toBeLessThan(1);
   });
 
+  it('drops a 20 s magnetic disturbance (norm +40 %, heading 50° off) with a margin, keeping heading within 0.5°', () => {
+    const dt = 0.01;
+    const c = Math.cos(50 * DEG), s = Math.sin(50 * DEG);
+    const disturbed: Vec3 = [1.4 * -s * 20, 1.4 * c * 20, 1.4 * -40];
+    const { input, truth } = synthetic(120, dt, (t) => (t >= 60 && t < 80 ? disturbed : [0, 20, -40]));
+    expect(maxError(smoothOffline(input, { useMag: true }), truth, 0, input.length)).toBeLessThan(0.5);
+    // Without the field gate (tolerances huge) the disturbance pulls the heading far off.
+    const ungated = smoothOffline(input, { useMag: true, heading: { fieldNormTol: 10, fieldDipTol: 10 } });
+    expect(maxError(ungated, truth, Math.round(60 / dt), Math.round(80 / dt))).toBeGreaterThan(5);
+  });
+
   it('rejects too-short or inconsistent input with IMU_ERR_BAD_OPTION', () => {
     const z = new Float64Array(3);
     const code = (fn: () => void): unknown => { try { fn(); } catch (e) { return e instanceof ImuError ? e.code : e; } return 'no error'; };
     expect(code(() => smoothOffline({ t: new Float64Array(1), gyr: z, acc: z, mag: z, length: 1 }, { useMag: false }))).toBe('IMU_ERR_BAD_OPTION');
     expect(code(() => smoothOffline({ t: new Float64Array(2), gyr: z, acc: z, mag: z, length: 2 }, { useMag: false }))).toBe('IMU_ERR_BAD_OPTION');
-    expect(code(() => smoothOffline({ t: new Float64Array(2), gyr: new Float64Array(6), acc: new Float64Array(6), mag: new Float64Array(6), length: 2 }, { useMag: true, params: { tauAcc: -1 } }))).toBe('IMU_ERR_BAD_OPTION');
+    const two = { t: new Float64Array(2), gyr: new Float64Array(6), acc: new Float64Array(6), mag: new Float64Array(6), length: 2 };
+    expect(code(() => smoothOffline(two, { useMag: true, params: { tauAcc: -1 } }))).toBe('IMU_ERR_BAD_OPTION');
+    expect(code(() => smoothOffline(two, { useMag: true, heading: { headingDrift: -1 } }))).toBe('IMU_ERR_BAD_OPTION');
+    expect(code(() => smoothOffline(two, { useMag: true, heading: { nope: 1 } as never }))).toBe('IMU_ERR_BAD_OPTION');
   });
 });

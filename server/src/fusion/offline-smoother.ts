@@ -1,10 +1,18 @@
 /**
- * Offline (non-causal) orientation for recordings: VQF run forward, then backward in time, then
- * forward again, and the last two passes blended. Running backward means feeding the negated gyro
- * in reverse order; a filter state is turned around by negating everything that holds the rate
- * (bias, rate low-passes). Each of the two blended passes starts from the other direction's
- * converged end state (bias, heading, field reference), and their lags — low-pass and heading
- * time constants — point in opposite directions, so the average cancels most of them.
+ * Offline (non-causal) orientation for recordings. The 6D estimate is VQF without magnetometer run
+ * forward, then backward in time, then forward again, and the last two passes blended. Running
+ * backward means feeding the negated gyro in reverse order; a filter state is turned around by
+ * negating everything that holds the rate (bias, rate low-passes). Each of the two blended passes
+ * starts from the other direction's converged end state, and their lags point in opposite
+ * directions, so the average cancels most of them.
+ *
+ * 9D adds a heading offset δ(t) to that 6D estimate: the 6D heading is excellent short-term and
+ * only drifts slowly, so δ is modelled as a random walk and estimated with a Rauch–Tung–Striebel
+ * smoother from the magnetometer heading seen in the 6D frame. Samples whose field norm or dip
+ * (centred moving average) leave the recording's median by more than a tolerance are disturbed
+ * and dropped, together with a margin around each disturbance (a field passes through plausible
+ * values on its way in and out). The heading noise grows with the rotation rate, since mag/gyro
+ * timing mismatch and tilt errors turn into heading errors in proportion to it.
  */
 import { VqfFilter, type VqfParams, type VqfState } from './vqf-filter.js';
 import type { Quat } from '../math/quat.js';
@@ -20,12 +28,42 @@ export interface SmoothInput {
   length: number;
 }
 
+/** Settings of the 9D heading-offset smoother. */
+export interface OfflineHeadingParams {
+  /** Magnetometer heading noise per sample, rad (default 0.05). */
+  headingNoise: number;
+  /** Extra heading noise per rad/s of rotation rate, s (default 0.03). */
+  headingRateNoise: number;
+  /** Random-walk rate of the 6D heading drift, rad/√s (default 1e-3). */
+  headingDrift: number;
+  /** Width of the centred moving average of field norm and dip, s (default 0.5). */
+  fieldWindow: number;
+  /** Relative field norm tolerance around the recording's median (default 0.05). */
+  fieldNormTol: number;
+  /** Field dip tolerance around the recording's median, rad (default 4°). */
+  fieldDipTol: number;
+  /** Margin dropped on both sides of a disturbed stretch, s (default 1). */
+  disturbanceMargin: number;
+}
+
+export const DEFAULT_OFFLINE_HEADING_PARAMS: Readonly<OfflineHeadingParams> = Object.freeze({
+  headingNoise: 0.05,
+  headingRateNoise: 0.03,
+  headingDrift: 1e-3,
+  fieldWindow: 0.5,
+  fieldNormTol: 0.05,
+  fieldDipTol: (4 * Math.PI) / 180,
+  disturbanceMargin: 1,
+});
+
 /** Options of {@link smoothOffline}. */
 export interface SmoothOptions {
   /** Use the magnetometer (9D); false gives a 6D estimate. */
   useMag: boolean;
   /** VQF parameters for all passes (defaults: {@link DEFAULT_VQF_PARAMS}). */
   params?: Partial<VqfParams>;
+  /** Heading-offset smoother settings for 9D (defaults: {@link DEFAULT_OFFLINE_HEADING_PARAMS}). */
+  heading?: Partial<OfflineHeadingParams>;
 }
 
 /** Smoothed sensor-to-earth orientation per sample, `[w,x,y,z]` × n (ENU). */
@@ -33,57 +71,180 @@ export function smoothOffline(input: SmoothInput, opts: SmoothOptions): Float64A
   const n = input.length;
   checkOption(Number.isInteger(n) && n >= 2, 'length', 'needs at least two samples');
   checkOption(input.t.length >= n && input.gyr.length >= 3 * n && input.acc.length >= 3 * n && input.mag.length >= 3 * n, 'input', 'arrays shorter than length');
-  const filter = new VqfFilter(opts.params);
-  const useMag = opts.useMag;
+  const heading = { ...DEFAULT_OFFLINE_HEADING_PARAMS, ...opts.heading };
+  for (const [key, v] of Object.entries(heading)) {
+    checkOption(key in DEFAULT_OFFLINE_HEADING_PARAMS, key, 'unknown offline heading parameter');
+    checkOption(typeof v === 'number' && Number.isFinite(v) && v >= 0, key, 'must be a finite number ≥ 0');
+  }
+  const q = smooth6D(input, opts.params);
+  if (opts.useMag) applyHeadingOffset(q, input, heading);
+  return q;
+}
+
+/** Forward-backward 6D VQF: 4·n quaternions. */
+function smooth6D(input: SmoothInput, params: Partial<VqfParams> | undefined): Float64Array {
+  const n = input.length;
+  const filter = new VqfFilter(params);
 
   // Pass 1: forward from scratch, only to reach a converged end state.
-  runForward(filter, input, useMag, null);
+  runForward(filter, input, null);
   // Pass 2: backward from that end state.
   const back = new Float64Array(4 * n);
   filter.setState(reverseState(filter.getState()));
-  runBackward(filter, input, useMag, back);
+  runBackward(filter, input, back);
   // Pass 3: forward again from the backward pass's start-of-recording state.
   const fwd = new Float64Array(4 * n);
   filter.setState(reverseState(filter.getState()));
-  runForward(filter, input, useMag, fwd);
+  runForward(filter, input, fwd);
 
-  // Blend: half of the tilt difference always; half of the heading difference only without mag.
-  const headingShare = useMag ? 0 : 0.5;
-  for (let i = 0; i < n; i++) {
-    const j = 4 * i;
-    blendInto(fwd, back, j, headingShare);
-  }
+  for (let i = 0; i < n; i++) blendInto(fwd, back, 4 * i, 0.5);
   return fwd;
 }
 
+/** q_i ← Rz(δ_i) ⊗ q_i in place, δ smoothed from the magnetometer heading in the frame of `q` (see the file comment). */
+function applyHeadingOffset(q: Float64Array, input: SmoothInput, p: OfflineHeadingParams): void {
+  const { t, gyr, mag, length: n } = input;
+  const z = new Float64Array(n);
+  const norm = new Float64Array(n);
+  const dip = new Float64Array(n);
+  for (let i = 0; i < n; i++) {
+    const j = 4 * i, k = 3 * i;
+    const w = q[j], x = q[j + 1], y = q[j + 2], qz = q[j + 3];
+    const mx = mag[k], my = mag[k + 1], mz = mag[k + 2];
+    const tx = 2 * (y * mz - qz * my), ty = 2 * (qz * mx - x * mz), tz = 2 * (x * my - y * mx);
+    const ex = mx + w * tx + (y * tz - qz * ty);
+    const ey = my + w * ty + (qz * tx - x * tz);
+    const ez = mz + w * tz + (x * ty - y * tx);
+    const nm = Math.sqrt(ex * ex + ey * ey + ez * ez);
+    z[i] = Math.atan2(ex, ey);
+    norm[i] = nm;
+    dip[i] = nm > 0 ? -Math.asin(Math.max(-1, Math.min(1, ez / nm))) : NaN;
+  }
+  const rate = (n - 1) / (t[n - 1] - t[0]);
+  centredMean(norm, Math.round((p.fieldWindow * rate) / 2));
+  centredMean(dip, Math.round((p.fieldWindow * rate) / 2));
+  const refNorm = median(norm), refDip = median(dip);
+  const ok = new Uint8Array(n);
+  let count = 0;
+  for (let i = 0; i < n; i++) {
+    const good = Math.abs(norm[i] - refNorm) <= p.fieldNormTol * refNorm && Math.abs(dip[i] - refDip) <= p.fieldDipTol && Number.isFinite(z[i]);
+    ok[i] = good ? 1 : 0;
+  }
+  erodeValid(ok, Math.round(p.disturbanceMargin * rate));
+  for (let i = 0; i < n; i++) count += ok[i];
+  if (count === 0) return; // no trustworthy field anywhere: keep the 6D heading
+
+  // RTS smoother of the random walk δ with measurements z_i (variance r_i) where ok.
+  const xf = new Float64Array(n), pf = new Float64Array(n);
+  const qd = p.headingDrift * p.headingDrift;
+  const r0 = p.headingNoise * p.headingNoise;
+  let x = 0, pv = Infinity;
+  for (let i = 0; i < n; i++) {
+    if (i > 0) pv += qd * (t[i] - t[i - 1]);
+    if (ok[i]) {
+      const k = 3 * i;
+      const gr = Math.sqrt(gyr[k] * gyr[k] + gyr[k + 1] * gyr[k + 1] + gyr[k + 2] * gyr[k + 2]);
+      const sr = p.headingRateNoise * gr;
+      const r = r0 + sr * sr;
+      if (pv === Infinity) {
+        x = z[i];
+        pv = r;
+      } else {
+        const gain = pv / (pv + r);
+        x = wrapPi(x + gain * wrapPi(z[i] - x));
+        pv *= 1 - gain;
+      }
+    }
+    xf[i] = x;
+    pf[i] = pv;
+  }
+  let xs = xf[n - 1];
+  rotateHeading(q, n - 1, xs);
+  for (let i = n - 2; i >= 0; i--) {
+    // Before the first accepted sample pf is infinite: the smoothed value just carries back.
+    const c = pf[i] === Infinity ? 0 : pf[i] / (pf[i] + qd * (t[i + 1] - t[i]));
+    xs = wrapPi(xf[i] + c * wrapPi(xs - xf[i]));
+    rotateHeading(q, i, xs);
+  }
+}
+
+/** q_i ← Rz(δ) ⊗ q_i. */
+function rotateHeading(q: Float64Array, i: number, delta: number): void {
+  const j = 4 * i;
+  const c = Math.cos(delta / 2), s = Math.sin(delta / 2);
+  const w = q[j], x = q[j + 1], y = q[j + 2], z = q[j + 3];
+  q[j] = c * w - s * z;
+  q[j + 1] = c * x - s * y;
+  q[j + 2] = c * y + s * x;
+  q[j + 3] = c * z + s * w;
+}
+
+/** In place: each value becomes the mean over ±`half` samples (shorter at the ends); NaN-free input. */
+function centredMean(v: Float64Array, half: number): void {
+  const n = v.length;
+  const cum = new Float64Array(n + 1);
+  for (let i = 0; i < n; i++) cum[i + 1] = cum[i] + (Number.isFinite(v[i]) ? v[i] : 0);
+  for (let i = 0; i < n; i++) {
+    const lo = Math.max(0, i - half), hi = Math.min(n, i + half + 1);
+    v[i] = (cum[hi] - cum[lo]) / (hi - lo);
+  }
+}
+
+/** In place: clears every flag within `margin` samples of a cleared one. */
+function erodeValid(ok: Uint8Array, margin: number): void {
+  if (margin <= 0) return;
+  const n = ok.length;
+  const src = Uint8Array.from(ok);
+  let last = -Infinity;
+  for (let i = 0; i < n; i++) {
+    if (!src[i]) last = i;
+    if (i - last <= margin) ok[i] = 0;
+  }
+  last = Infinity;
+  for (let i = n - 1; i >= 0; i--) {
+    if (!src[i]) last = i;
+    if (last - i <= margin) ok[i] = 0;
+  }
+}
+
+function median(v: Float64Array): number {
+  const s = Float64Array.from(v).sort();
+  return s[s.length >> 1];
+}
+
+/** Wraps an angle to (−π, π]. */
+function wrapPi(a: number): number {
+  return a - 2 * Math.PI * Math.ceil((a - Math.PI) / (2 * Math.PI));
+}
+
 /** Forward pass over samples 1…n−1 (sample 0 too when starting fresh); stores q(t_i) into `out` if given. */
-function runForward(filter: VqfFilter, input: SmoothInput, useMag: boolean, out: Float64Array | null): void {
-  const { t, gyr, acc, mag, length: n } = input;
-  const g: Vec3 = [0, 0, 0], a: Vec3 = [0, 0, 0], m: Vec3 = [0, 0, 0];
+function runForward(filter: VqfFilter, input: SmoothInput, out: Float64Array | null): void {
+  const { t, gyr, acc, length: n } = input;
+  const g: Vec3 = [0, 0, 0], a: Vec3 = [0, 0, 0];
   const q: Quat = [1, 0, 0, 0];
   const fresh = out === null;
   if (fresh) {
-    load(gyr, 0, 1, g); load(acc, 0, 1, a); load(mag, 0, 1, m);
-    filter.update(g, a, useMag ? m : null, t[1] - t[0]);
+    load(gyr, 0, 1, g); load(acc, 0, 1, a);
+    filter.update(g, a, null, t[1] - t[0]);
   } else {
     out.set(filter.getQuat(q), 0);
   }
   for (let i = 1; i < n; i++) {
-    load(gyr, i, 1, g); load(acc, i, 1, a); load(mag, i, 1, m);
-    filter.update(g, a, useMag ? m : null, t[i] - t[i - 1]);
+    load(gyr, i, 1, g); load(acc, i, 1, a);
+    filter.update(g, a, null, t[i] - t[i - 1]);
     if (out) out.set(filter.getQuat(q), 4 * i);
   }
 }
 
 /** Backward pass from t_{n−1} to t_0: step t_i → t_{i−1} undoes gyro sample i and corrects with sample i−1. */
-function runBackward(filter: VqfFilter, input: SmoothInput, useMag: boolean, out: Float64Array): void {
-  const { t, gyr, acc, mag, length: n } = input;
-  const g: Vec3 = [0, 0, 0], a: Vec3 = [0, 0, 0], m: Vec3 = [0, 0, 0];
+function runBackward(filter: VqfFilter, input: SmoothInput, out: Float64Array): void {
+  const { t, gyr, acc, length: n } = input;
+  const g: Vec3 = [0, 0, 0], a: Vec3 = [0, 0, 0];
   const q: Quat = [1, 0, 0, 0];
   out.set(filter.getQuat(q), 4 * (n - 1));
   for (let i = n - 1; i >= 1; i--) {
-    load(gyr, i, -1, g); load(acc, i - 1, 1, a); load(mag, i - 1, 1, m);
-    filter.update(g, a, useMag ? m : null, t[i] - t[i - 1]);
+    load(gyr, i, -1, g); load(acc, i - 1, 1, a);
+    filter.update(g, a, null, t[i] - t[i - 1]);
     out.set(filter.getQuat(q), 4 * (i - 1));
   }
 }

@@ -18,7 +18,7 @@ import { GyroBiasEstimator, type GyroBiasConfig, type GyroBiasState } from './gy
 import { MagDisturbanceDetector, type MagDisturbanceConfig, type MagDisturbanceState } from './mag-disturbance.js';
 import { gainFromTau } from './first-order-gain.js';
 
-/** VQF parameters; defaults are the paper's. */
+/** VQF parameters; defaults are the paper's except `biasSigmaMotion`. */
 export interface VqfParams {
   /** Accelerometer low-pass time constant for inclination, s (default 3). */
   tauAcc: number;
@@ -36,7 +36,10 @@ export interface VqfParams {
   biasForgettingTime: number;
   /** Largest bias magnitude per axis, °/s (default 2). */
   biasClip: number;
-  /** Steady bias uncertainty in motion, °/s (default 0.1). */
+  /**
+   * Steady bias uncertainty in motion, °/s (default 0.06; the paper's 0.1 lets accelerations during
+   * motion move the bias estimate more, which costs inclination on real recordings).
+   */
   biasSigmaMotion: number;
   /** Relative weight of the vertical bias pull in motion (default 1e-4). */
   biasVerticalForgettingFactor: number;
@@ -81,7 +84,7 @@ export const DEFAULT_VQF_PARAMS: Readonly<VqfParams> = Object.freeze({
   biasSigmaInit: 0.5,
   biasForgettingTime: 100,
   biasClip: 2,
-  biasSigmaMotion: 0.1,
+  biasSigmaMotion: 0.06,
   biasVerticalForgettingFactor: 1e-4,
   biasSigmaRest: 0.03,
   restMinT: 1.5,
@@ -201,11 +204,20 @@ export class VqfFilter implements OrientationFilter {
     this.rate[0] = gx;
     this.rate[1] = gy;
     this.rate[2] = gz;
-    const norm = Math.sqrt(gx * gx + gy * gy + gz * gz);
-    const angle = norm * dt;
-    if (angle < 1e-12) return;
-    const c = Math.cos(angle / 2);
-    const s = Math.sin(angle / 2) / norm;
+    const norm2 = gx * gx + gy * gy + gz * gz;
+    const h2 = 0.25 * norm2 * dt * dt; // (angle/2)²
+    if (!(h2 > 2.5e-25)) return;
+    let c: number, s: number;
+    if (h2 < 1e-3) {
+      // Series of cos h and sin(h)/|ω| (h = angle/2 < 0.032): error < h⁸/8! ≈ 3e-17, no trig per sample.
+      c = 1 - h2 * (0.5 - h2 * (1 / 24 - h2 / 720));
+      s = 0.5 * dt * (1 - h2 * (1 / 6 - h2 * (1 / 120 - h2 / 5040)));
+    } else {
+      const norm = Math.sqrt(norm2);
+      const h = 0.5 * norm * dt;
+      c = Math.cos(h);
+      s = Math.sin(h) / norm;
+    }
     const dx = s * gx, dy = s * gy, dz = s * gz;
     const q = this.gyrQuat;
     const w = q[0] * c - q[1] * dx - q[2] * dy - q[3] * dz;

@@ -6,6 +6,7 @@
  * the reason instead.
  */
 import { SerialPort } from 'serialport';
+import { listSysfsAcmPorts, sysfsPortInfo } from './sysfs-usb.js';
 
 /** PJRC's USB vendor id (Teensy). */
 export const TEENSY_VENDOR_ID = '16c0';
@@ -56,26 +57,51 @@ export function toPortInfo(raw: RawPortInfo): PortInfo {
   return info;
 }
 
-/** Lists serial ports; never throws (a failing lister gives `[]` with `reason`). */
-export async function listPorts(lister: PortLister = SerialPort.list): Promise<PortList> {
+/** Where {@link listPorts} looks when udev is missing; tests point these at a fake tree. */
+export interface SysfsRoots {
+  sysRoot: string;
+  devRoot: string;
+}
+
+/**
+ * Lists serial ports; never throws. Ports the lister returns without USB ids are completed from
+ * sysfs, and a failing or empty lister falls back to the CDC-ACM ports sysfs shows (a failure
+ * is kept in `reason`).
+ */
+export async function listPorts(
+  lister: PortLister = SerialPort.list,
+  roots: SysfsRoots = { sysRoot: '/sys', devRoot: '/dev' },
+): Promise<PortList> {
   let raw: RawPortInfo[];
+  let failure: string | undefined;
   try {
-    raw = await lister();
+    const listed = await lister();
+    raw = (Array.isArray(listed) ? listed : [])
+      .filter((p) => p !== null && typeof p === 'object' && typeof p.path === 'string' && p.path !== '')
+      .map((p) => (p.vendorId ? p : { ...sysfsPortInfo(p.path, roots.sysRoot), ...definedFields(p) }));
+    // Without udev the lister may see nothing at all although the kernel has the port.
+    if (raw.length === 0) raw = listSysfsAcmPorts(roots.sysRoot, roots.devRoot);
   } catch (err) {
-    const list: PortList = [];
-    list.reason = { code: 'IMU_ERR_PORT_LIST', message: `cannot list serial ports: ${(err as Error).message ?? String(err)}` };
-    return list;
+    failure = `cannot list serial ports: ${(err as Error).message ?? String(err)}`;
+    raw = listSysfsAcmPorts(roots.sysRoot, roots.devRoot);
   }
-  const list: PortList = (Array.isArray(raw) ? raw : [])
-    .filter((p) => p !== null && typeof p === 'object' && typeof p.path === 'string' && p.path !== '')
-    .map(toPortInfo);
-  if (list.length === 0) {
+  const list: PortList = raw.map(toPortInfo);
+  if (failure !== undefined) {
+    list.reason = { code: 'IMU_ERR_PORT_LIST', message: `${failure}${list.length > 0 ? ' (ports read from sysfs instead)' : ''}` };
+  } else if (list.length === 0) {
     list.reason = {
       code: 'IMU_ERR_PORT_LIST',
       message: 'no serial ports listed (is the device plugged in? without udev, pass the path with --port)',
     };
   }
   return list;
+}
+
+/** `p` without its undefined or empty fields, so they do not overwrite what sysfs found. */
+function definedFields(p: RawPortInfo): RawPortInfo {
+  const out: RawPortInfo = { path: p.path };
+  for (const k of ['vendorId', 'productId', 'manufacturer', 'serialNumber'] as const) if (p[k]) out[k] = p[k];
+  return out;
 }
 
 /** The first Teensy in `ports` (ordered by path for a stable choice), or undefined. */
