@@ -2,6 +2,7 @@ import { describe, it, expect } from 'vitest';
 import { join } from 'node:path';
 import { VqfFilter, DEFAULT_VQF_PARAMS } from '../../server/src/fusion/vqf-filter.js';
 import { readTrial } from '../../server/src/dataset/trial-reader.js';
+import { scoreTrial } from '../../server/src/dataset/broad-metric.js';
 import { ImuError } from '../../server/src/errors.js';
 import {
   quatIntegrateGyro, quatRotateInverse, quatAngleBetween, quatFromEulerZYX, quatToEulerZYX, quatMultiply, quatConjugate,
@@ -156,6 +157,35 @@ describe('VqfFilter', () => {
       f.update(w, a, magNow ? m : null, dt);
     }
     expect(headingError(f.getQuat(), q)).toBeLessThan(0.5);
+  });
+
+  it('scores the same with mag only on rows where it changed as with mag on every row (held sample)', () => {
+    // Like the device (AK8963 at 100 Hz under a 1 kHz IMU), give mag only when new: the filter
+    // holds the last sample, carried with the gyro, so nothing is lost. Without the hold this
+    // trial's total error grows from 1.8° to 3.2°.
+    const trial = readTrial(join(__dirname, '../../data/broad/33_disturbed_attached_magnet_2cm.csv.gz'));
+    const run = (sparse: boolean): number => {
+      const f = new VqfFilter();
+      const est = new Float64Array(4 * trial.length);
+      const g: Vec3 = [0, 0, 0], a: Vec3 = [0, 0, 0], m: Vec3 = [0, 0, 0];
+      const q: Quat = [1, 0, 0, 0];
+      for (let i = 0; i < trial.length; i++) {
+        const k = 3 * i;
+        let changed = i === 0;
+        for (let c = 0; c < 3; c++) {
+          g[c] = trial.gyr[k + c];
+          a[c] = trial.acc[k + c];
+          m[c] = trial.mag[k + c];
+          if (i > 0 && trial.mag[k + c] !== trial.mag[k + c - 3]) changed = true;
+        }
+        f.update(g, a, !sparse || changed ? m : null, i > 0 ? trial.t[i] - trial.t[i - 1] : 1 / trial.rateHz);
+        est.set(f.getQuat(q), 4 * i);
+      }
+      return scoreTrial(est, trial, { sixD: false }).total_deg;
+    };
+    const full = run(false);
+    expect(Math.abs(run(true) - full)).toBeLessThan(0.2);
+    expect(full).toBeLessThan(2.2);
   });
 
   it('getState/setState (through JSON) reproduces identical outputs', () => {

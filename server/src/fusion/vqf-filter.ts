@@ -73,6 +73,13 @@ export interface VqfParams {
   magMaxRejectionTime: number;
   /** Gain divisor after the longest rejection (default 2). */
   magRejectionFactor: number;
+  /**
+   * How long a magnetometer sample keeps correcting heading on the following IMU samples, s
+   * (default 0.05). The device's AK8963 runs at 100 Hz under a 1 kHz IMU: the last sample is held,
+   * carried along with the gyro in the almost-inertial frame, so sparse and repeated mag input
+   * give the same estimate. 0 uses each sample once.
+   */
+  magHoldTime: number;
 }
 
 export const DEFAULT_VQF_PARAMS: Readonly<VqfParams> = Object.freeze({
@@ -101,6 +108,7 @@ export const DEFAULT_VQF_PARAMS: Readonly<VqfParams> = Object.freeze({
   magMinUndisturbedTime: 0.5,
   magMaxRejectionTime: 60,
   magRejectionFactor: 2,
+  magHoldTime: 0.05,
 });
 
 /** JSON state of a {@link VqfFilter}. */
@@ -119,6 +127,10 @@ export interface VqfState {
   delta: number;
   /** Start-up heading gain (1/N for the N-th mag sample; 0 once over). */
   kMagInit: number;
+  /** Last mag sample in the almost-inertial frame, µT. */
+  heldMag: number[];
+  /** Age of `heldMag`, s (a large value = none). */
+  heldMagAge: number;
   accLp: ButterworthLowpassState;
   rest: RestDetectorState;
   bias: GyroBiasState;
@@ -132,7 +144,7 @@ const MAX_COEFF_DT = 0.1;
 const DT_TOLERANCE = 0.01;
 
 const BOOL_PARAMS = new Set(['motionBiasEstEnabled', 'restBiasEstEnabled', 'magDistRejectionEnabled']);
-const NONNEG_PARAMS = new Set(['magCurrentTau', 'magNewFirstTime', 'magNewMinGyr', 'magMinUndisturbedTime', 'magMaxRejectionTime', 'restMinT', 'biasVerticalForgettingFactor']);
+const NONNEG_PARAMS = new Set(['magHoldTime', 'magCurrentTau', 'magNewFirstTime', 'magNewMinGyr', 'magMinUndisturbedTime', 'magMaxRejectionTime', 'restMinT', 'biasVerticalForgettingFactor']);
 
 export class VqfFilter implements OrientationFilter {
   readonly name = 'vqf';
@@ -155,6 +167,8 @@ export class VqfFilter implements OrientationFilter {
   private readonly v: Vec3 = [0, 0, 0];
   private readonly accEarth: Vec3 = [0, 0, 0];
   private readonly q6: Quat = [1, 0, 0, 0];
+  private readonly heldMag: Vec3 = [0, 0, 0];
+  private heldMagAge = Number.MAX_VALUE;
 
   constructor(params: Partial<VqfParams> = {}) {
     this.params = validate({ ...DEFAULT_VQF_PARAMS, ...params });
@@ -174,10 +188,17 @@ export class VqfFilter implements OrientationFilter {
     if (Number.isFinite(gyr[0]) && Number.isFinite(gyr[1]) && Number.isFinite(gyr[2])) this.updateGyr(gyr, dt);
     const an = acc[0] * acc[0] + acc[1] * acc[1] + acc[2] * acc[2];
     if (an > 0 && Number.isFinite(an)) this.updateAcc(acc, cdt);
+    this.heldMagAge += dt;
     if (mag !== null) {
       const mn = mag[0] * mag[0] + mag[1] * mag[1] + mag[2] * mag[2];
-      if (mn > 0 && Number.isFinite(mn)) this.updateMag(mag);
+      if (mn > 0 && Number.isFinite(mn)) {
+        rotate(this.gyrQuat, mag, this.heldMag);
+        this.heldMagAge = 0;
+        this.updateMag(this.heldMag);
+        return;
+      }
     }
+    if (this.heldMagAge > 0 && this.heldMagAge <= this.params.magHoldTime) this.updateMag(this.heldMag);
   }
 
   /** Derives all coefficients for sample period `dt` s (params and mag period kept). */
@@ -262,13 +283,13 @@ export class VqfFilter implements OrientationFilter {
     }
   }
 
-  private updateMag(mag: Readonly<Vec3>): void {
+  /** Heading correction from a field `magI` µT given in the almost-inertial frame. */
+  private updateMag(magI: Readonly<Vec3>): void {
     const magDt = this.sinceMag < MAX_COEFF_DT ? this.sinceMag : MAX_COEFF_DT;
     this.sinceMag = 0;
     if (!(Math.abs(magDt - this.magDt) <= DT_TOLERANCE * this.magDt)) this.setupMag(magDt);
     const me = this.v;
-    this.quat6D(this.q6);
-    rotate(this.q6, mag, me);
+    rotate(this.accQuat, magI, me);
     let k = this.kMag;
     if (this.params.magDistRejectionEnabled) {
       const g = this.restDetector.gyrLp;
@@ -351,6 +372,8 @@ export class VqfFilter implements OrientationFilter {
     this.rate.fill(0);
     this.delta = 0;
     this.kMagInit = 1;
+    this.heldMag.fill(0);
+    this.heldMagAge = Number.MAX_VALUE;
     this.accLpFilter.reset();
     this.restDetector.reset();
     this.biasEstimator.reset();
@@ -367,6 +390,8 @@ export class VqfFilter implements OrientationFilter {
       rate: [...this.rate],
       delta: this.delta,
       kMagInit: this.kMagInit,
+      heldMag: [...this.heldMag],
+      heldMagAge: this.heldMagAge,
       accLp: this.accLpFilter.getState(),
       rest: this.restDetector.getState(),
       bias: this.biasEstimator.getState(),
@@ -391,6 +416,8 @@ export class VqfFilter implements OrientationFilter {
     this.delta = s.delta as number;
     this.kMagInit = Number(s.kMagInit);
     this.sinceMag = Number(s.sinceMag);
+    for (let i = 0; i < 3; i++) this.heldMag[i] = Number(s.heldMag?.[i] ?? 0);
+    this.heldMagAge = Number.isFinite(s.heldMagAge) ? (s.heldMagAge as number) : Number.MAX_VALUE;
     for (let i = 0; i < 3; i++) this.rate[i] = Number(s.rate?.[i] ?? 0);
     this.magDt = s.magDt as number;
     if ((s.dt as number) > 0) this.setup(s.dt as number);
