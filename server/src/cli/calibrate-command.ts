@@ -1,0 +1,63 @@
+/** `imu-bridge calibrate mag DUMP`: hard/soft-iron ellipsoid fit from a recording, optionally stored for a device. */
+import { readFileSync } from 'node:fs';
+import type { Command } from 'commander';
+import { ImuError } from '../errors.js';
+import { readDumpSamples } from '../protocol/dump-reader.js';
+import { fitEllipsoid, type EllipsoidFit } from '../calibration/ellipsoid-fit.js';
+import { CalibrationStore } from '../calibration/calibration-store.js';
+import { IDENTITY_CALIBRATION, type DeviceCalibration } from '../calibration/calibration.js';
+import type { CliIo } from './cli-io.js';
+
+/** Fits the magnetometer samples of a dump (µT, sensor frame). */
+export function fitDumpMagnetometer(path: string): EllipsoidFit & { points: number } {
+  let buf: Buffer;
+  try {
+    buf = readFileSync(path);
+  } catch (err) {
+    throw new ImuError('IMU_ERR_FILE', `cannot read dump '${path}': ${(err as Error).message}`, { path });
+  }
+  const mags = readDumpSamples(buf).samples.filter((s) => s.mag !== null);
+  const pts = new Float64Array(3 * mags.length);
+  mags.forEach((s, i) => pts.set(s.mag!, 3 * i));
+  return { ...fitEllipsoid(pts), points: mags.length };
+}
+
+/** Adds `calibrate` to `program`. */
+export function registerCalibrateCommand(program: Command, io: CliIo): void {
+  const cal = program.command('calibrate').description('sensor calibration from recordings');
+  cal
+    .command('mag')
+    .description('magnetometer hard/soft-iron ellipsoid fit from a dump (rotate the device through all directions while recording)')
+    .argument('<dump>', 'raw dump')
+    .option('--serial <sn>', 'store the result for the device with this USB serial number')
+    .option('--config-dir <dir>', 'calibration folder (default: $IMU_BRIDGE_CONFIG_DIR, $XDG_CONFIG_HOME/imu-bridge or ~/.config/imu-bridge)')
+    .action((dump: string, o: { serial?: string; configDir?: string }) => {
+      const fit = fitDumpMagnetometer(dump);
+      const m = fit.softIron.map((r) => r.map((x) => x.toFixed(4).padStart(8)).join(' '));
+      io.out(
+        [
+          `points:         ${fit.points}`,
+          `offset (µT):    ${fit.offset.map((x) => x.toFixed(3)).join(', ')}`,
+          `soft iron:      ${m[0]}`,
+          `                ${m[1]}`,
+          `                ${m[2]}`,
+          `field (µT):     ${fit.fieldStrength.toFixed(2)}`,
+          `residual (µT):  ${fit.residualRms.toFixed(3)} RMS`,
+          `coverage:       ${(fit.coverage * 100).toFixed(0)} % of directions`,
+        ].join('\n'),
+      );
+      if (o.serial === undefined) return;
+      const store = new CalibrationStore(o.configDir !== undefined ? { dir: o.configDir } : {});
+      const loaded = store.load();
+      if (loaded.error) io.err(`warning: ${loaded.error.code}: ${loaded.error.message}`);
+      const base: DeviceCalibration = store.get(o.serial) ?? (JSON.parse(JSON.stringify(IDENTITY_CALIBRATION)) as DeviceCalibration);
+      store.save(o.serial, {
+        ...base,
+        magOffset: [...fit.offset],
+        magSoftIron: fit.softIron.map((r) => [...r]),
+        updated: new Date().toISOString(),
+        fitQuality: { ...base.fitQuality, magResidualRms: fit.residualRms, magCoverage: fit.coverage, magFieldStrength: fit.fieldStrength },
+      });
+      io.out(`stored for device ${o.serial} in ${store.path}`);
+    });
+}

@@ -1,0 +1,48 @@
+/** Where CLI commands print, and the errors that choose the exit code. */
+
+/** Output channels of a CLI run (process streams, or buffers in tests). */
+export interface CliIo {
+  out(text: string): void;
+  err(text: string): void;
+  /** stderr is a terminal (progress bars only then). */
+  isTTY: boolean;
+  /** Resolves when the user asks to stop (Ctrl-C / SIGTERM); long-running commands await it. */
+  interrupted(): Promise<void>;
+}
+
+/** A usage error: exit code 2. */
+export class UsageError extends Error {
+  constructor(message: string) {
+    super(message);
+    this.name = 'UsageError';
+  }
+}
+
+/** The io of the real process; the first SIGINT/SIGTERM resolves `interrupted`. */
+export function processIo(): CliIo {
+  let stop: Promise<void> | null = null;
+  return {
+    out: (t) => void process.stdout.write(t.endsWith('\n') ? t : t + '\n'),
+    err: (t) => void process.stderr.write(t.endsWith('\n') ? t : t + '\n'),
+    isTTY: process.stderr.isTTY === true,
+    interrupted: () =>
+      (stop ??= new Promise<void>((res) => {
+        const done = (): void => {
+          process.off('SIGINT', done);
+          process.off('SIGTERM', done);
+          res();
+        };
+        process.on('SIGINT', done);
+        process.on('SIGTERM', done);
+      })),
+  };
+}
+
+/** Parses a number option, or throws a UsageError naming it. */
+export function numberOption(name: string, value: string, min: number, max: number, integer = false): number {
+  const v = Number(value);
+  if (value.trim() === '' || !Number.isFinite(v) || v < min || v > max || (integer && !Number.isInteger(v))) {
+    throw new UsageError(`option '--${name}': expected ${integer ? 'an integer' : 'a number'} in ${min}..${max}, got '${value}'`);
+  }
+  return v;
+}

@@ -1,0 +1,46 @@
+/** `imu-bridge fuse`: a dump or trial → one orientation per sample as CSV (`t,w,x,y,z`, sensor-to-earth ENU). */
+import { writeFileSync } from 'node:fs';
+import type { Command } from 'commander';
+import { ImuError } from '../errors.js';
+import { DEFAULT_FILTER_NAME, listFilters } from '../fusion/filter-registry.js';
+import { loadSeries, runFilter, runOffline, type SampleSeries } from './sample-series.js';
+import { UsageError, type CliIo } from './cli-io.js';
+
+/** The CSV text of estimates `quats` (4·n) at the series' times. */
+export function estimatesCsv(s: SampleSeries, quats: Float64Array): string {
+  const lines = ['t,w,x,y,z'];
+  for (let i = 0; i < s.n; i++) {
+    const k = 4 * i;
+    lines.push(`${s.t[i].toFixed(6)},${quats[k].toFixed(9)},${quats[k + 1].toFixed(9)},${quats[k + 2].toFixed(9)},${quats[k + 3].toFixed(9)}`);
+  }
+  return lines.join('\n') + '\n';
+}
+
+/** Checks a `--filter` value against the registry. */
+export function checkFilterName(name: string): void {
+  const names = listFilters().map((f) => f.name);
+  if (!names.includes(name)) throw new UsageError(`option '--filter': unknown filter '${name}' (valid: ${names.join(', ')})`);
+}
+
+/** Adds `fuse` to `program`. */
+export function registerFuseCommand(program: Command, io: CliIo): void {
+  program
+    .command('fuse')
+    .description('run a filter over a dump or a trial CSV; one row t,w,x,y,z per input sample')
+    .argument('<input>', 'raw dump, or trial CSV (.csv/.csv.gz)')
+    .requiredOption('--out <file>', 'estimates CSV to write')
+    .option('--filter <name>', 'filter', DEFAULT_FILTER_NAME)
+    .option('--no-mag', 'do not use the magnetometer (6D)')
+    .option('--offline', 'offline forward/backward smoother (VQF-based; --filter is not used)')
+    .action((input: string, o: { out: string; filter: string; mag: boolean; offline?: boolean }) => {
+      checkFilterName(o.filter);
+      const { series } = loadSeries(input);
+      const quats = o.offline === true ? runOffline(series, o.mag) : runFilter(series, { filter: o.filter, useMag: o.mag }).quats;
+      try {
+        writeFileSync(o.out, estimatesCsv(series, quats));
+      } catch (err) {
+        throw new ImuError('IMU_ERR_FILE', `cannot write '${o.out}': ${(err as Error).message}`, { path: o.out });
+      }
+      io.out(`${o.out}: ${series.n} estimates (${o.offline === true ? 'offline smoother' : o.filter}${o.mag ? '' : ', no mag'})`);
+    });
+}

@@ -1,0 +1,125 @@
+/** Offline input for `fuse` and `eval`: a dump or a trial CSV as flat sample arrays, and a filter run over them. */
+import { readFileSync } from 'node:fs';
+import { ImuError } from '../errors.js';
+import type { Quat } from '../math/quat.js';
+import type { Vec3 } from '../math/vec3.js';
+import { readTrial, type Trial } from '../dataset/trial-reader.js';
+import { readDumpSamples } from '../protocol/dump-reader.js';
+import { createFilter } from '../fusion/filter-registry.js';
+import { smoothOffline } from '../fusion/offline-smoother.js';
+
+/** n samples, SI units, sensor frame; `mag` is NaN where no new magnetometer sample came. */
+export interface SampleSeries {
+  n: number;
+  /** s */
+  t: Float64Array;
+  /** s */
+  dt: Float64Array;
+  gyr: Float64Array;
+  acc: Float64Array;
+  mag: Float64Array;
+}
+
+/** A trial as a series; like the firmware, mag is only given on rows where it changed. */
+export function seriesFromTrial(trial: Trial): SampleSeries {
+  const n = trial.length;
+  const s = alloc(n);
+  s.t.set(trial.t);
+  s.gyr.set(trial.gyr);
+  s.acc.set(trial.acc);
+  const m = trial.mag;
+  for (let i = 0; i < n; i++) {
+    s.dt[i] = i > 0 ? trial.t[i] - trial.t[i - 1] : 1 / trial.rateHz;
+    const k = 3 * i;
+    const isNew = i === 0 || m[k] !== m[k - 3] || m[k + 1] !== m[k - 2] || m[k + 2] !== m[k - 1];
+    for (let c = 0; c < 3; c++) s.mag[k + c] = isNew ? m[k + c] : NaN;
+  }
+  return s;
+}
+
+/** A raw dump decoded through the live decoder and converter. */
+export function seriesFromDump(buf: Uint8Array): SampleSeries {
+  const { samples } = readDumpSamples(buf);
+  const s = alloc(samples.length);
+  samples.forEach((x, i) => {
+    s.t[i] = x.t;
+    s.dt[i] = x.dt;
+    for (let c = 0; c < 3; c++) {
+      s.gyr[3 * i + c] = x.gyr[c];
+      s.acc[3 * i + c] = x.acc[c];
+      s.mag[3 * i + c] = x.mag ? x.mag[c] : NaN;
+    }
+  });
+  return s;
+}
+
+/** True for `.csv` / `.csv.gz` names (trials); everything else is read as a dump. */
+export function isTrialPath(path: string): boolean {
+  return /\.csv(\.gz)?$/i.test(path);
+}
+
+/** Loads a dump or a trial; `IMU_ERR_FILE` when unreadable. */
+export function loadSeries(path: string): { series: SampleSeries; trial: Trial | null } {
+  if (isTrialPath(path)) {
+    const trial = readTrial(path);
+    return { series: seriesFromTrial(trial), trial };
+  }
+  let buf: Buffer;
+  try {
+    buf = readFileSync(path);
+  } catch (err) {
+    throw new ImuError('IMU_ERR_FILE', `cannot read dump '${path}': ${(err as Error).message}`, { path });
+  }
+  return { series: seriesFromDump(buf), trial: null };
+}
+
+/** Result of a filter run: one estimate per sample. */
+export interface FilterRun {
+  /** `[w,x,y,z]` per sample, 4·n, sensor-to-earth ENU. */
+  quats: Float64Array;
+  /** Bias-removed rate per sample, rad/s, 3·n. */
+  rates: Float64Array;
+}
+
+/** Runs `filter` (registry name) over the series; `onProgress(i)` every 1000 samples. */
+export function runFilter(s: SampleSeries, opts: { filter: string; useMag: boolean; params?: object }, onProgress?: (i: number) => void): FilterRun {
+  const f = createFilter(opts.filter, opts.params);
+  const quats = new Float64Array(4 * s.n);
+  const rates = new Float64Array(3 * s.n);
+  const g: Vec3 = [0, 0, 0];
+  const a: Vec3 = [0, 0, 0];
+  const m: Vec3 = [0, 0, 0];
+  const q: Quat = [1, 0, 0, 0];
+  const r: Vec3 = [0, 0, 0];
+  for (let i = 0; i < s.n; i++) {
+    const k = 3 * i;
+    for (let c = 0; c < 3; c++) {
+      g[c] = s.gyr[k + c];
+      a[c] = s.acc[k + c];
+      m[c] = s.mag[k + c];
+    }
+    f.update(g, a, opts.useMag && !Number.isNaN(m[0]) ? m : null, s.dt[i]);
+    f.getQuat(q);
+    f.getRate(r);
+    quats.set(q, 4 * i);
+    rates.set(r, k);
+    if (onProgress && i % 1000 === 0) onProgress(i);
+  }
+  return { quats, rates };
+}
+
+/** The magnetometer held between new samples (smoothers want a value on every row); NaN before the first. */
+export function heldMag(s: SampleSeries): Float64Array {
+  const out = new Float64Array(s.mag);
+  for (let k = 3; k < out.length; k++) if (Number.isNaN(out[k])) out[k] = out[k - 3];
+  return out;
+}
+
+/** The offline smoother (VQF forward/backward) over the series: 4·n quaternions. */
+export function runOffline(s: SampleSeries, useMag: boolean): Float64Array {
+  return smoothOffline({ t: s.t, gyr: s.gyr, acc: s.acc, mag: heldMag(s), length: s.n }, { useMag });
+}
+
+function alloc(n: number): SampleSeries {
+  return { n, t: new Float64Array(n), dt: new Float64Array(n), gyr: new Float64Array(3 * n), acc: new Float64Array(3 * n), mag: new Float64Array(3 * n) };
+}

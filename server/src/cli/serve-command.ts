@@ -1,0 +1,109 @@
+/** `imu-bridge serve`: the tracker with its page, from a serial port, a replay or (with --auto) whatever is there. */
+import { existsSync } from 'node:fs';
+import { join } from 'node:path';
+import type { Command } from 'commander';
+import { ImuError } from '../errors.js';
+import type { ByteSource } from '../sources/byte-source.js';
+import { SerialSource } from '../sources/serial-source.js';
+import { ReplaySource } from '../sources/replay-source.js';
+import { SyntheticSource } from '../sources/synthetic-source.js';
+import { findTeensy, listPorts } from '../sources/port-finder.js';
+import { DEFAULT_FILTER_NAME, listFilters } from '../fusion/filter-registry.js';
+import { isLoopbackHost } from '../server/http-server.js';
+import { REPO_ROOT, startBridge } from '../server/bridge.js';
+import { CalibrationStore } from '../calibration/calibration-store.js';
+import { consoleLog } from './console-log.js';
+import { numberOption, UsageError, type CliIo } from './cli-io.js';
+
+/** The recording `--auto` replays when no device is found. */
+export const BUNDLED_REPLAY = join(REPO_ROOT, 'data', 'replay', 'broad-02-synth.dump');
+
+interface ServeOptions {
+  port?: string;
+  replay?: string;
+  simulate?: boolean;
+  auto?: boolean;
+  httpPort: string;
+  host: string;
+  filter: string;
+  allowOrigin: string[];
+  recordDir: string;
+  loop?: boolean;
+  speed: string;
+  mag: boolean;
+}
+
+/** Adds `serve` to `program`. */
+export function registerServeCommand(program: Command, io: CliIo): void {
+  program
+    .command('serve')
+    .description('run the tracker: read the IMU, fuse, serve the page and the WebSocket')
+    .option('--port <path>', 'serial device of the Teensy (e.g. /dev/ttyACM0)')
+    .option('--replay <file>', 'replay a recorded dump instead of a device')
+    .option('--simulate', 'simulated 1 kHz device (synthetic head motion, through the full decode path)')
+    .option('--auto', 'use the first Teensy found, else replay the bundled recording in a loop')
+    .option('--http-port <n>', 'HTTP/WebSocket port', '8080')
+    .option('--host <h>', 'listen address (non-loopback exposes the tracker to the network)', '127.0.0.1')
+    .option('--filter <name>', `main filter (${listFilters().map((f) => f.name).join(', ')})`, DEFAULT_FILTER_NAME)
+    .option('--allow-origin <origin...>', 'extra allowed WebSocket origins (e.g. http://myhost:3000)', [])
+    .option('--record-dir <dir>', 'folder for recordings started from the page', './recordings')
+    .option('--loop', 'replay: start again at the end')
+    .option('--speed <x>', 'replay speed 0.1..10', '1')
+    .option('--no-mag', 'do not use the magnetometer (6D)')
+    .action(async (o: ServeOptions) => {
+      await serve(o, io);
+    });
+}
+
+async function serve(o: ServeOptions, io: CliIo): Promise<void> {
+  const chosen = [o.port !== undefined, o.replay !== undefined, o.simulate === true, o.auto === true].filter(Boolean).length;
+  if (chosen > 1) throw new UsageError('choose one of --port, --replay, --simulate, --auto');
+  if (chosen === 0) throw new UsageError('no source: give --port PATH, --replay FILE, --simulate or --auto');
+  const httpPort = numberOption('http-port', o.httpPort, 0, 65535, true);
+  const speed = numberOption('speed', o.speed, 0.1, 10);
+  if (!listFilters().some((f) => f.name === o.filter)) {
+    throw new UsageError(`option '--filter': unknown filter '${o.filter}' (valid: ${listFilters().map((f) => f.name).join(', ')})`);
+  }
+  for (const origin of o.allowOrigin) {
+    if (!/^https?:\/\/[^/\s]+$/.test(origin)) throw new UsageError(`option '--allow-origin': '${origin}' is not an origin like http://host:port`);
+  }
+  const log = consoleLog(io);
+  const source = await chooseSource(o, speed, io);
+  if (!isLoopbackHost(o.host)) {
+    io.err(`warning: listening on ${o.host}: anyone on your network can open the page and control the tracker`);
+  }
+  const bridge = await startBridge({
+    source,
+    host: o.host,
+    port: httpPort,
+    filter: o.filter,
+    useMag: o.mag,
+    allowOrigins: o.allowOrigin,
+    recordDir: o.recordDir,
+    calibrationStore: new CalibrationStore(),
+    log,
+  });
+  io.out(`imu-bridge: ${source.kind} ${source.status().name} → open ${bridge.url}`);
+  await io.interrupted();
+  io.err('stopping…');
+  await bridge.close();
+}
+
+async function chooseSource(o: ServeOptions, speed: number, io: CliIo): Promise<ByteSource> {
+  if (o.port !== undefined) return new SerialSource({ path: o.port });
+  if (o.replay !== undefined) {
+    if (!existsSync(o.replay)) throw new ImuError('IMU_ERR_FILE', `replay file '${o.replay}' not found`, { path: o.replay });
+    return new ReplaySource({ path: o.replay, loop: o.loop === true, speed });
+  }
+  if (o.simulate === true) return new SyntheticSource();
+  const ports = await listPorts();
+  const teensy = findTeensy(ports);
+  if (teensy !== undefined) {
+    io.err(`found Teensy at ${teensy.path}${teensy.serialNumber ? ` (serial ${teensy.serialNumber})` : ''}`);
+    return new SerialSource(teensy.serialNumber ? { serialNumber: teensy.serialNumber } : { path: teensy.path });
+  }
+  const seen = ports.length > 0 ? ports.map((p) => p.path).join(', ') : 'none';
+  io.err(`no device found (ports seen: ${seen}); replaying bundled recording ${BUNDLED_REPLAY.slice(REPO_ROOT.length + 1)}`);
+  if (!existsSync(BUNDLED_REPLAY)) throw new ImuError('IMU_ERR_FILE', `bundled recording ${BUNDLED_REPLAY} is missing (run: npx tsx test/fixtures/make-replay.ts)`, { path: BUNDLED_REPLAY });
+  return new ReplaySource({ path: BUNDLED_REPLAY, loop: true, speed });
+}

@@ -1,0 +1,128 @@
+/**
+ * Source bytes → SI samples for one device stream: binary/text detection, frame decoding, unit
+ * conversion with the latest info frame, device log frames, device resets (seq restart: the clock
+ * starts over); course text records are handed on as they are.
+ */
+import type { ImuErrorCode } from '../errors.js';
+import type { ImuSample } from '../sample.js';
+import type { DecoderCounters, DecoderWarning } from '../protocol/frame-decoder.js';
+import { StreamDemux, type StreamKind } from '../protocol/stream-detector.js';
+import type { TextRecord } from '../protocol/text-stream-parser.js';
+import { LOG_ERROR, LOG_WARNING, type DeviceFrame, type InfoFrame } from '../protocol/frames.js';
+import { UnitConverter, type ConverterWarning } from '../protocol/unit-converter.js';
+import type { LogLevel } from '../server/ws-hub.js';
+
+/** Callbacks of a {@link DeviceSession}. */
+export interface DeviceSessionHandlers {
+  /** A converted sample; the object is reused, valid only during the call. */
+  sample(s: ImuSample): void;
+  /** Every info frame; `changed` when its configuration differs from the previous one. */
+  info(info: InfoFrame, changed: boolean): void;
+  /** Device log frames and decode problems (already throttled by the caller if needed). */
+  log(level: LogLevel, message: string, code?: ImuErrorCode): void;
+  /** The device was reset (seq went backwards). */
+  reset(): void;
+  /** A course text-stream record. */
+  text(r: TextRecord): void;
+  /** The stream was recognised (or changed kind). */
+  kind(k: StreamKind): void;
+}
+
+/** Decoder counters plus conversion drops. */
+export interface SessionCounters extends DecoderCounters {
+  /** Samples the converter could not convert (no info yet, bad values). */
+  unconverted: number;
+  /** Text stream: records parsed, lines not understood. */
+  text_records: number;
+  text_bad_lines: number;
+}
+
+const LEVELS: Record<number, LogLevel> = { [LOG_WARNING]: 'warn', [LOG_ERROR]: 'error' };
+
+/** One device stream; feed it bytes with {@link push}. */
+export class DeviceSession {
+  private readonly demux = new StreamDemux();
+  private readonly converter: UnitConverter;
+  private bytes = 0;
+  private readonly out: ImuSample = { seq: 0, tUs: 0, t: 0, dt: 0, gyr: [0, 0, 0], acc: [0, 0, 0], mag: null, flags: 0 };
+  private readonly onFrame = (f: DeviceFrame): void => this.frame(f);
+
+  constructor(private readonly h: DeviceSessionHandlers) {
+    this.converter = new UnitConverter({ onWarning: (w) => this.converterWarning(w) });
+    this.demux.on('frame', this.onFrame);
+    this.demux.on('warning', (w: DecoderWarning) => this.decoderWarning(w));
+    this.demux.on('text', (r: TextRecord) => this.h.text(r));
+    this.demux.on('kind', (k: StreamKind) => this.h.kind(k));
+  }
+
+  /** Feeds raw bytes as received. */
+  push(chunk: Uint8Array): void {
+    this.bytes += chunk.length;
+    this.demux.push(chunk);
+  }
+
+  /** What the device speaks, null until recognised. */
+  get stream(): StreamKind | null {
+    return this.demux.kind;
+  }
+
+  /** The latest info frame in use, or null. */
+  get info(): InfoFrame | null {
+    return this.converter.info;
+  }
+
+  /** Live counters. */
+  counters(): SessionCounters {
+    const c = this.converter.counters;
+    const t = this.demux.textCounters;
+    return { ...this.demux.binaryCounters, bytes: this.bytes, unconverted: c.no_info + c.bad_values, text_records: t.records, text_bad_lines: t.unknown + t.malformed + t.too_long };
+  }
+
+  private frame(f: DeviceFrame): void {
+    switch (f.kind) {
+      case 'sample':
+        if (this.converter.convertInto(f, this.out)) this.h.sample(this.out);
+        return;
+      case 'info': {
+        const prev = this.converter.info;
+        if (this.converter.setInfo(f)) this.h.info(f, prev === null || !sameConfig(prev, f));
+        return;
+      }
+      case 'log':
+        this.h.log(LEVELS[f.level] ?? 'info', `device: ${f.text}`);
+        return;
+      case 'ack':
+        return;
+    }
+  }
+
+  private decoderWarning(w: DecoderWarning): void {
+    if (w.code === 'IMU_ERR_DEVICE_RESET') {
+      this.converter.resetClock();
+      this.h.log('warn', w.message, w.code);
+      this.h.reset();
+      return;
+    }
+    this.h.log('warn', w.message, w.code);
+  }
+
+  private converterWarning(w: ConverterWarning): void {
+    this.h.log('warn', w.message, w.code);
+  }
+}
+
+function sameConfig(a: InfoFrame, b: InfoFrame): boolean {
+  return (
+    a.gyroFsDps === b.gyroFsDps &&
+    a.accelFsG === b.accelFsG &&
+    a.rateHz === b.rateHz &&
+    a.status === b.status &&
+    a.magRateHz === b.magRateHz &&
+    a.asa[0] === b.asa[0] &&
+    a.asa[1] === b.asa[1] &&
+    a.asa[2] === b.asa[2] &&
+    a.fw[0] === b.fw[0] &&
+    a.fw[1] === b.fw[1] &&
+    a.fw[2] === b.fw[2]
+  );
+}

@@ -1,0 +1,117 @@
+/**
+ * The filters a sample goes through: the main filter, up to six comparison filters and the
+ * flatland angles. Params are remembered per filter name, so switching back keeps them.
+ */
+import { ImuError } from '../errors.js';
+import type { Quat } from '../math/quat.js';
+import type { Vec3 } from '../math/vec3.js';
+import type { ImuSample } from '../sample.js';
+import type { FilterFlags, OrientationFilter } from '../fusion/orientation-filter.js';
+import { FlatlandFilter } from '../fusion/flatland-filter.js';
+import { createFilter } from '../fusion/filter-registry.js';
+import { MAX_COMPARE } from '../server/command-schema.js';
+
+/** Options of {@link FilterBank}. */
+export interface FilterBankOptions {
+  /** Main filter name. */
+  filter: string;
+  /** Feed the magnetometer to the filters. Default true. */
+  useMag?: boolean;
+}
+
+/** Runs the filters for each sample; all outputs are read through the getters after `update`. */
+export class FilterBank {
+  private main: OrientationFilter;
+  private compare: OrientationFilter[] = [];
+  private readonly flat = new FlatlandFilter();
+  private readonly params = new Map<string, object>();
+  private readonly useMag: boolean;
+  private readonly q: Quat = [1, 0, 0, 0];
+  private readonly rate: Vec3 = [0, 0, 0];
+  private readonly flatOut: Vec3 = [0, 0, 0];
+
+  /** Throws `IMU_ERR_UNKNOWN_FILTER` for an unknown `options.filter`. */
+  constructor(options: FilterBankOptions) {
+    this.useMag = options.useMag ?? true;
+    this.main = createFilter(options.filter);
+  }
+
+  /** Feeds one (calibrated) sample to every filter. */
+  update(s: ImuSample): void {
+    const mag = this.useMag ? s.mag : null;
+    this.main.update(s.gyr, s.acc, mag, s.dt);
+    for (let i = 0; i < this.compare.length; i++) this.compare[i].update(s.gyr, s.acc, mag, s.dt);
+    this.flat.update(s.gyr, s.acc, null, s.dt);
+  }
+
+  /** Name of the main filter. */
+  get mainName(): string {
+    return this.main.name;
+  }
+
+  /** Names of the comparison filters. */
+  get compareNames(): string[] {
+    return this.compare.map((f) => f.name);
+  }
+
+  /** Main filter orientation (a view valid until the next call). */
+  quat(): Quat {
+    return this.main.getQuat(this.q);
+  }
+
+  /** Main filter rate, rad/s, bias removed (a view valid until the next call). */
+  rateOf(): Vec3 {
+    return this.main.getRate(this.rate);
+  }
+
+  /** Main filter flags. */
+  flags(): FilterFlags {
+    return this.main.getFlags();
+  }
+
+  /** `{name: q}` of the comparison filters (allocates; for messages). */
+  compareQuats(): Record<string, Quat> {
+    const out: Record<string, Quat> = {};
+    for (const f of this.compare) out[f.name] = f.getQuat();
+    return out;
+  }
+
+  /** Flatland angles in degrees. */
+  flatAngles(): { gyr_deg: number; acc_deg: number; comp_deg: number } {
+    const a = this.flat.getFlatAngles(this.flatOut);
+    return { gyr_deg: a[0], acc_deg: a[1], comp_deg: a[2] };
+  }
+
+  /** Current params of the main filter. */
+  mainParams(): object {
+    return this.main.getParams();
+  }
+
+  /** Switches the main filter (fresh state, remembered params). */
+  setMain(name: string): void {
+    this.main = createFilter(name, this.params.get(name));
+  }
+
+  /** Changes params of the main filter or of the named running one; validated by the filter. */
+  setParams(params: Record<string, unknown>, name: string = this.main.name): object {
+    const f = name === this.main.name ? this.main : this.compare.find((c) => c.name === name);
+    if (f === undefined) throw new ImuError('IMU_ERR_UNKNOWN_FILTER', `filter '${name}' is not running (main: ${this.main.name}, compare: ${this.compareNames.join(', ') || 'none'})`, { filter: name });
+    f.setParams(params);
+    const p = f.getParams();
+    this.params.set(name, p);
+    return p;
+  }
+
+  /** Replaces the comparison filters (≤ 6, fresh state). All names are checked before any change. */
+  setCompare(names: readonly string[]): void {
+    if (names.length > MAX_COMPARE) throw new ImuError('IMU_ERR_BAD_OPTION', `option 'filters': at most ${MAX_COMPARE} comparison filters`, { option: 'filters' });
+    this.compare = names.map((n) => createFilter(n, this.params.get(n)));
+  }
+
+  /** All filters back to their initial state (params kept). */
+  reset(): void {
+    this.main.reset();
+    for (const f of this.compare) f.reset();
+    this.flat.reset();
+  }
+}

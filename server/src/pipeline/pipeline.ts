@@ -1,0 +1,360 @@
+/**
+ * The bridge's data path: source bytes → (recorder) → device session (decode, SI) → filter bank →
+ * orientation / plot / status messages for the hub; and the page's commands wired to all of it.
+ */
+import { ImuError, type ImuErrorCode } from '../errors.js';
+import type { Quat } from '../math/quat.js';
+import { predictOrientation } from '../fusion/predictor.js';
+import type { ImuSample } from '../sample.js';
+import type { ByteSource, SourceStatus } from '../sources/byte-source.js';
+import { DEFAULT_FILTER_NAME, listFilters } from '../fusion/filter-registry.js';
+import type { InfoFrame } from '../protocol/frames.js';
+import type { Command } from '../server/command-schema.js';
+import type { LogLevel } from '../server/ws-hub.js';
+import { DeviceSession } from './device-session.js';
+import { FilterBank } from './filter-bank.js';
+import { LogThrottle } from './log-throttle.js';
+import { PlotDecimator } from './plot-decimator.js';
+import { RateMeter } from './rate-meter.js';
+import { Recorder } from './recorder.js';
+import { asReplayControl } from './replay-control.js';
+import { buildStatus, type StatusMessage } from './status-message.js';
+import { CalibrationStage } from './calibration-stage.js';
+import { DEVICE_FILTER_NAME, TextStreamView } from './text-stream-view.js';
+import type { TextRecord } from '../protocol/text-stream-parser.js';
+import type { CalibrationStore } from '../calibration/calibration-store.js';
+
+/** Where the pipeline's messages go (the WebSocket hub, or a test double). */
+export interface MessageSink {
+  /** Newest-wins messages (orientation, plot). */
+  broadcastDroppable(msg: object): void;
+  /** Messages every client must get (status, log). */
+  broadcast(msg: object): void;
+  readonly clientCount: number;
+  readonly droppedMessages: number;
+}
+
+/** Options of {@link Pipeline}. */
+export interface PipelineOptions {
+  /** Main filter name. Default `DEFAULT_FILTER_NAME` ('vqf'). */
+  filter?: string;
+  /** Feed the magnetometer to the filters. Default true. */
+  useMag?: boolean;
+  /** Recording folder. Default `./recordings`. */
+  recordDir?: string;
+  /** Status message rate, Hz. Default 2. */
+  statusHz?: number;
+  /** Plot message rate, Hz. Default 10. */
+  plotHz?: number;
+  /** Where calibrations are stored per USB serial; null keeps them in memory only. Default null. */
+  calibrationStore?: CalibrationStore | null;
+  /** Measure the gyro bias at start-up while still. Default true. */
+  startupBias?: boolean;
+  /** Server name and version for `hello`. */
+  server?: { name: string; version: string };
+  /** Server-side log (console); receives every line that reaches the page too. */
+  log?: (level: LogLevel, message: string, code?: ImuErrorCode) => void;
+}
+
+/** Defaults of {@link PipelineOptions}. */
+export const DEFAULT_PIPELINE_OPTIONS = Object.freeze({
+  filter: DEFAULT_FILTER_NAME,
+  useMag: true,
+  recordDir: './recordings',
+  calibrationStore: null,
+  startupBias: true,
+  statusHz: 2,
+  plotHz: 10,
+  server: Object.freeze({ name: 'imu-bridge', version: '0.1.0' }),
+});
+
+/** Prediction settings. */
+interface Predict {
+  enabled: boolean;
+  horizon_ms: number;
+}
+
+/** Ties one source to the sink; create, then {@link start}. */
+export class Pipeline {
+  readonly recorder: Recorder;
+  readonly bank: FilterBank;
+  readonly calibration: CalibrationStage;
+  private readonly session: DeviceSession;
+  private readonly decimator = new PlotDecimator();
+  private readonly rate = new RateMeter();
+  private readonly throttle = new LogThrottle();
+  private readonly textView = new TextStreamView();
+  private readonly opts: Required<Omit<PipelineOptions, 'log'>>;
+  private readonly serverLog: NonNullable<PipelineOptions['log']>;
+  private predict: Predict = { enabled: false, horizon_ms: 20 };
+  private readonly qPred: Quat = [1, 0, 0, 0];
+  private sink: MessageSink | null = null;
+  private timers: NodeJS.Timeout[] = [];
+  private lastState: SourceStatus['state'] | null = null;
+  private deviceInfo: InfoFrame | null = null;
+  /** Samples that went through the filters. */
+  samples = 0;
+
+  private readonly onData = (chunk: Buffer): void => {
+    this.recorder.write(chunk);
+    this.session.push(chunk);
+  };
+  private readonly onStatus = (s: SourceStatus): void => this.sourceStatus(s);
+  private readonly onEnd = (): void => this.log('info', 'replay finished');
+
+  constructor(
+    readonly source: ByteSource,
+    options: PipelineOptions = {},
+  ) {
+    const { log, ...rest } = options;
+    this.opts = { ...DEFAULT_PIPELINE_OPTIONS, ...rest };
+    this.serverLog = log ?? (() => undefined);
+    this.bank = new FilterBank({ filter: this.opts.filter, useMag: this.opts.useMag });
+    const store = this.opts.calibrationStore;
+    const loaded = store?.load();
+    if (loaded?.error) this.serverLog('warn', loaded.error.message, loaded.error.code);
+    this.calibration = new CalibrationStage(store, (level, message, code) => this.log(level, message, code), this.opts.startupBias);
+    this.recorder = new Recorder(this.opts.recordDir);
+    this.recorder.on('change', (st: { error?: { code: string; message: string } }) => {
+      if (st.error) this.log('error', st.error.message, st.error.code as ImuErrorCode);
+      this.pushStatus();
+    });
+    this.session = new DeviceSession({
+      sample: (s) => this.sample(s),
+      info: (info, changed) => {
+        this.deviceInfo = info;
+        if (changed) {
+          this.log('info', `device: fw ${info.fw.join('.')}, ${info.rateHz} Hz, ±${info.gyroFsDps} °/s, ±${info.accelFsG} g, mag ${info.magRateHz} Hz`);
+          this.pushStatus();
+        }
+      },
+      log: (level, message, code) => this.log(level, message, code),
+      reset: () => this.rate.reset(),
+      text: (r) => this.textRecord(r),
+      kind: (k) => {
+        this.log('info', k === 'binary' ? 'device speaks the binary protocol' : 'device speaks the course text stream: showing its own orientation (filters not used)');
+        this.pushStatus();
+      },
+    });
+  }
+
+  /** Attaches to the sink, starts the source and the status/plot timers. */
+  start(sink: MessageSink): void {
+    this.sink = sink;
+    this.source.on('data', this.onData);
+    this.source.on('status', this.onStatus);
+    this.source.on('end', this.onEnd);
+    this.timers.push(setInterval(() => this.pushStatus(), 1000 / this.opts.statusHz));
+    this.timers.push(setInterval(() => this.pushPlot(), 1000 / this.opts.plotHz));
+    this.source.start();
+  }
+
+  /** Stops timers and source, closes a running recording (flushed). Idempotent. */
+  async stop(): Promise<void> {
+    for (const t of this.timers) clearInterval(t);
+    this.timers = [];
+    this.source.off('data', this.onData);
+    this.source.off('status', this.onStatus);
+    this.source.off('end', this.onEnd);
+    this.calibration.close();
+    await this.source.stop();
+    await this.recorder.close();
+  }
+
+  /** The `hello` message for a new client. */
+  hello(): object {
+    const s = this.source.status();
+    return {
+      type: 'hello',
+      protocol: 1,
+      server: this.opts.server,
+      filters: listFilters().map((f) => ({ name: f.name, label: f.label, usesMag: f.usesMag, params: f.defaultParams })),
+      filter: this.bank.mainName,
+      compare: this.bank.compareNames,
+      source: { kind: s.kind, name: s.name },
+    };
+  }
+
+  /** The current `status` message. */
+  status(): StatusMessage {
+    const replay = asReplayControl(this.source);
+    return buildStatus({
+      source: this.source.status(),
+      stream: this.session.stream,
+      device: this.deviceInfo,
+      rateHz: this.rate.rateHz(),
+      counters: this.session.counters(),
+      droppedMessages: this.sink?.droppedMessages ?? 0,
+      clients: this.sink?.clientCount ?? 0,
+      recording: this.recorder.state(),
+      replay: replay ? replay.replayState() : null,
+      filter: { name: this.bank.mainName, params: this.bank.mainParams() },
+      predict: { ...this.predict },
+      calibration: this.calibration.status(),
+    });
+  }
+
+  /** Executes a validated page command; the result is the reply's `result`. */
+  command(c: Command): unknown | Promise<unknown> {
+    switch (c.cmd) {
+      case 'get_status':
+        return this.status();
+      case 'set_filter':
+        this.bank.setMain(c.name);
+        this.changed(`filter: ${c.name}`);
+        return { filter: this.bank.mainName, params: this.bank.mainParams() };
+      case 'set_params': {
+        const params = this.bank.setParams(c.params, c.filter);
+        this.changed(`params of ${c.filter ?? this.bank.mainName}: ${JSON.stringify(c.params)}`);
+        return { filter: c.filter ?? this.bank.mainName, params };
+      }
+      case 'set_compare':
+        this.bank.setCompare(c.filters);
+        this.changed(`comparison filters: ${c.filters.join(', ') || 'none'}`);
+        return { compare: this.bank.compareNames };
+      case 'set_predict':
+        this.predict = { enabled: c.enabled, horizon_ms: c.horizon_ms ?? this.predict.horizon_ms };
+        this.pushStatus();
+        return { ...this.predict };
+      case 'reset_filter':
+        this.bank.reset();
+        this.changed('filters reset');
+        return {};
+      case 'record_start':
+        return this.recorder.start(c.name).then((path) => {
+          this.log('info', `recording to ${path}`);
+          return { path };
+        });
+      case 'record_stop':
+        return this.recorder.stop().then((r) => {
+          this.log('info', `recording stopped: ${r.path} (${r.bytes} bytes)`);
+          return r;
+        });
+      case 'replay_pause':
+        this.replay(c.cmd).pause();
+        this.pushStatus();
+        return this.replay(c.cmd).replayState();
+      case 'replay_resume':
+        this.replay(c.cmd).resume();
+        this.pushStatus();
+        return this.replay(c.cmd).replayState();
+      case 'replay_speed':
+        this.replay(c.cmd).setSpeed(c.speed);
+        this.pushStatus();
+        return this.replay(c.cmd).replayState();
+      case 'estimate_bias':
+        this.log('info', `hold still: measuring the gyro bias for ${c.seconds} s`);
+        return this.calibration.estimateBias(c.seconds).then((bias) => {
+          this.changed(`gyro bias ${bias.map((x) => x.toFixed(5)).join(', ')} rad/s`);
+          return { bias };
+        });
+      case 'mag_cal_start':
+        return this.calibration.magCalStart();
+      case 'mag_cal_stop': {
+        const r = this.calibration.magCalStop();
+        this.changed(`magnetometer calibrated from ${r.points} points: field ${r.fieldStrength.toFixed(1)} µT, residual ${r.residualRms.toFixed(2)} µT, coverage ${(r.coverage * 100).toFixed(0)} %`);
+        return r;
+      }
+    }
+  }
+
+  private replay(cmd: string): NonNullable<ReturnType<typeof asReplayControl>> {
+    const r = asReplayControl(this.source);
+    if (r === null) throw new ImuError('IMU_ERR_BAD_OPTION', `${cmd}: the source is ${this.source.kind}, not a replay`, { option: 'cmd' });
+    return r;
+  }
+
+  private sample(s: ImuSample): void {
+    this.samples++;
+    this.rate.add(s.t);
+    const bank = this.bank;
+    s = this.calibration.apply(s);
+    bank.update(s);
+    const q = bank.quat();
+    this.decimator.add(s, q);
+    const sink = this.sink;
+    if (sink === null || sink.clientCount === 0) return;
+    const rate = bank.rateOf();
+    const flags = bank.flags();
+    const msg: Record<string, unknown> = {
+      type: 'orientation',
+      seq: s.seq,
+      t_us: s.tUs,
+      q,
+      filter: bank.mainName,
+      rate,
+      flags: { rest: flags.rest ?? false, magDisturbed: flags.magDisturbed ?? false, bias: flags.bias ?? null },
+      flat: bank.flatAngles(),
+      t_host_ms: Date.now(),
+    };
+    if (this.predict.enabled) {
+      msg.q_pred = predictOrientation(q, rate, this.predict.horizon_ms / 1000, this.qPred);
+      msg.predict_ms = this.predict.horizon_ms;
+    }
+    if (bank.compareNames.length > 0) msg.compare = bank.compareQuats();
+    sink.broadcastDroppable(msg);
+  }
+
+  private textRecord(r: TextRecord): void {
+    const p = this.textView.plotSample(r);
+    if (p !== null) {
+      this.rate.add(p.t);
+      this.decimator.add(p, this.bank.quat());
+    }
+    const o = this.textView.orientation(r);
+    if (o === null) return;
+    this.samples++;
+    const sink = this.sink;
+    if (sink === null || sink.clientCount === 0) return;
+    const { seq, tUs } = this.textView.next();
+    const msg: Record<string, unknown> = {
+      type: 'orientation',
+      seq,
+      t_us: tUs,
+      q: o.q,
+      filter: DEVICE_FILTER_NAME,
+      rate: o.rate,
+      flags: { rest: false, magDisturbed: false, bias: null },
+      t_host_ms: Date.now(),
+    };
+    if (o.flat !== null) msg.flat = o.flat;
+    if (Object.keys(o.compare).length > 0) msg.compare = o.compare;
+    if (this.predict.enabled) {
+      msg.q_pred = predictOrientation(o.q, o.rate, this.predict.horizon_ms / 1000);
+      msg.predict_ms = this.predict.horizon_ms;
+    }
+    sink.broadcastDroppable(msg);
+  }
+
+  private sourceStatus(s: SourceStatus): void {
+    this.calibration.setDevice(s.serialNumber);
+    if (s.state !== this.lastState && s.error) this.log(s.state === 'error' ? 'error' : 'warn', `${s.name}: ${s.error.message}`, s.error.code as ImuErrorCode);
+    else if (s.state !== this.lastState) this.log('info', `${s.kind} ${s.name}: ${s.state}`);
+    this.lastState = s.state;
+    this.pushStatus();
+  }
+
+  private changed(what: string): void {
+    this.log('info', what);
+    this.pushStatus();
+  }
+
+  private pushStatus(): void {
+    this.sink?.broadcast(this.status());
+  }
+
+  private pushPlot(): void {
+    const b = this.decimator.take();
+    if (b !== null && this.sink !== null && this.sink.clientCount > 0) this.sink.broadcastDroppable({ type: 'plot', ...b });
+  }
+
+  private log(level: LogLevel, message: string, code?: ImuErrorCode): void {
+    if (code !== undefined) {
+      const line = this.throttle.offer(code, message);
+      if (line === null) return;
+      message = line.message;
+    }
+    this.serverLog(level, message, code);
+    this.sink?.broadcast(code === undefined ? { type: 'log', level, message } : { type: 'log', level, message, code });
+  }
+}

@@ -1,0 +1,104 @@
+/** Raw recordings started from the page: only into the recording folder, names validated, failures reported. */
+import { EventEmitter } from 'node:events';
+import { mkdirSync } from 'node:fs';
+import { join, resolve } from 'node:path';
+import { ImuError } from '../errors.js';
+import { RECORD_NAME_RE } from '../server/command-schema.js';
+import { DumpWriter } from './dump-writer.js';
+
+/** Recording state as in the `status` message. */
+export interface RecordingState {
+  active: boolean;
+  path: string | null;
+  bytes: number;
+  error?: { code: string; message: string };
+}
+
+/** A recording name with a time stamp, e.g. `imu-20250101-120000.dump`. */
+export function defaultRecordingName(now: Date = new Date()): string {
+  const p = (n: number): string => String(n).padStart(2, '0');
+  return `imu-${now.getFullYear()}${p(now.getMonth() + 1)}${p(now.getDate())}-${p(now.getHours())}${p(now.getMinutes())}${p(now.getSeconds())}.dump`;
+}
+
+/** Throws `IMU_ERR_BAD_OPTION` unless `name` is a plain file name allowed for recordings. */
+export function checkRecordingName(name: string): void {
+  if (!RECORD_NAME_RE.test(name) || name.startsWith('.')) {
+    throw new ImuError('IMU_ERR_BAD_OPTION', `option 'name': '${name.slice(0, 70)}' is not a file name of 1..64 characters [A-Za-z0-9._-] not starting with '.'`, { option: 'name' });
+  }
+}
+
+/**
+ * Writes the raw source bytes into `dir/<name>`. Event `'change'` (RecordingState) on start, stop
+ * and failure; a failure stops only the recording, never the tracker.
+ */
+export class Recorder extends EventEmitter {
+  readonly dir: string;
+  private writer: DumpWriter | null = null;
+  private last: RecordingState = { active: false, path: null, bytes: 0 };
+
+  constructor(dir: string) {
+    super();
+    this.dir = resolve(dir);
+  }
+
+  /** Current state (bytes = bytes accepted so far). */
+  state(): RecordingState {
+    if (this.writer !== null) return { active: true, path: this.writer.path, bytes: this.writer.acceptedBytes };
+    return { ...this.last };
+  }
+
+  /** Starts recording; resolves with the file's path. `IMU_ERR_RECORDING` if one runs or the file cannot be made. */
+  async start(name: string = defaultRecordingName()): Promise<string> {
+    checkRecordingName(name);
+    if (this.writer !== null) throw new ImuError('IMU_ERR_RECORDING', `already recording to ${this.writer.path}`);
+    const path = join(this.dir, name);
+    try {
+      mkdirSync(this.dir, { recursive: true });
+    } catch (err) {
+      throw this.failed(new ImuError('IMU_ERR_RECORDING', `cannot create recording folder ${this.dir}: ${(err as Error).message}`, { path: this.dir }));
+    }
+    let w: DumpWriter;
+    try {
+      w = await DumpWriter.open(path);
+    } catch (err) {
+      throw this.failed(err as ImuError);
+    }
+    w.on('error', (err: ImuError) => {
+      if (this.writer !== w) return;
+      this.writer = null;
+      void w.close();
+      this.failed(err, w.writtenBytes);
+    });
+    this.writer = w;
+    this.emit('change', this.state());
+    return path;
+  }
+
+  /** Hot path: bytes exactly as the source delivered them. */
+  write(chunk: Uint8Array): void {
+    this.writer?.write(chunk);
+  }
+
+  /** Flushes and closes; resolves with path and bytes on disk. `IMU_ERR_RECORDING` when none runs. */
+  async stop(): Promise<{ path: string; bytes: number }> {
+    const w = this.writer;
+    if (w === null) throw new ImuError('IMU_ERR_RECORDING', 'not recording');
+    this.writer = null;
+    const bytes = await w.close();
+    if (w.failure !== null) throw this.failed(w.failure, bytes);
+    this.last = { active: false, path: w.path, bytes };
+    this.emit('change', this.state());
+    return { path: w.path, bytes };
+  }
+
+  /** Stops if recording (shutdown path); never throws. */
+  async close(): Promise<void> {
+    if (this.writer !== null) await this.stop().catch(() => undefined);
+  }
+
+  private failed(err: ImuError, bytes = 0): ImuError {
+    this.last = { active: false, path: (err.details?.path as string | undefined) ?? null, bytes, error: { code: err.code, message: err.message } };
+    this.emit('change', this.state());
+    return err;
+  }
+}

@@ -1,0 +1,93 @@
+/** Builds the `status` message of docs/websocket.md from a snapshot of the pipeline. */
+import type { SourceStatus } from '../sources/byte-source.js';
+import type { InfoFrame } from '../protocol/frames.js';
+import type { SessionCounters } from './device-session.js';
+import type { RecordingState } from './recorder.js';
+import type { ReplayState } from './replay-control.js';
+
+/** Everything the status message is made of. */
+export interface StatusSnapshot {
+  source: SourceStatus;
+  stream: 'binary' | 'text' | null;
+  device: InfoFrame | null;
+  rateHz: number;
+  counters: SessionCounters;
+  droppedMessages: number;
+  clients: number;
+  recording: RecordingState;
+  replay: ReplayState | null;
+  filter: { name: string; params: object };
+  predict: { enabled: boolean; horizon_ms: number };
+  calibration: object | null;
+}
+
+/** The `status` message. */
+export interface StatusMessage {
+  type: 'status';
+  source: { kind: string; name: string; state: string; error?: { code: string; message: string }; reconnects: number };
+  stream: 'binary' | 'text' | null;
+  device: Omit<InfoFrame, 'kind'> | null;
+  rate_hz: number;
+  counters: {
+    bytes: number;
+    frames: number;
+    samples: number;
+    crc_errors: number;
+    resyncs: number;
+    bad_frames: number;
+    lost: number;
+    resets: number;
+    dropped_messages: number;
+    /** Course text stream: records parsed and lines not understood. */
+    text_records: number;
+    text_bad_lines: number;
+  };
+  clients: number;
+  recording: RecordingState;
+  replay: ReplayState | null;
+  filter: { name: string; params: object };
+  predict: { enabled: boolean; horizon_ms: number };
+  calibration: object | null;
+}
+
+/** The message for `s` (pure). */
+export function buildStatus(s: StatusSnapshot): StatusMessage {
+  const c = s.counters;
+  let device: Omit<InfoFrame, 'kind'> | null = null;
+  if (s.device !== null) {
+    const { kind: _kind, ...rest } = s.device;
+    device = rest;
+  }
+  return {
+    type: 'status',
+    source: {
+      kind: s.source.kind,
+      name: s.source.name,
+      state: s.source.state,
+      ...(s.source.error ? { error: s.source.error } : {}),
+      reconnects: s.source.reconnects,
+    },
+    stream: s.stream,
+    device,
+    rate_hz: Math.round(s.rateHz * 10) / 10,
+    counters: {
+      bytes: c.bytes,
+      frames: c.frames,
+      samples: c.samples,
+      crc_errors: c.crc_errors,
+      resyncs: c.resyncs,
+      bad_frames: c.bad_frames,
+      lost: c.lost,
+      resets: c.resets,
+      dropped_messages: s.droppedMessages,
+      text_records: c.text_records,
+      text_bad_lines: c.text_bad_lines,
+    },
+    clients: s.clients,
+    recording: s.recording,
+    replay: s.replay,
+    filter: s.filter,
+    predict: s.predict,
+    calibration: s.calibration,
+  };
+}

@@ -1,0 +1,77 @@
+/** The running bridge: HTTP server + WebSocket hub + pipeline for one source. */
+import { fileURLToPath } from 'node:url';
+import { dirname, join, resolve } from 'node:path';
+import type { ImuErrorCode } from '../errors.js';
+import type { ByteSource } from '../sources/byte-source.js';
+import { Pipeline, type PipelineOptions } from '../pipeline/pipeline.js';
+import { startHttpServer, type HttpServerHandle } from './http-server.js';
+import { WsHub, type LogLevel, type WsHubOptions } from './ws-hub.js';
+
+/** The repository root (this file is server/src/server/bridge.ts). */
+export const REPO_ROOT = resolve(dirname(fileURLToPath(import.meta.url)), '..', '..', '..');
+
+/** Options of {@link startBridge}. */
+export interface BridgeOptions extends Omit<PipelineOptions, 'log'> {
+  source: ByteSource;
+  /** Listen address; default 127.0.0.1. */
+  host?: string;
+  /** HTTP port; default 8080, 0 = any free port. */
+  port?: number;
+  /** Page folder; default `<repo>/web`. */
+  webDir?: string;
+  /** node_modules with three and uplot; default `<repo>/node_modules`. */
+  nodeModulesDir?: string;
+  /** Extra WebSocket origins. */
+  allowOrigins?: string[];
+  /** Hub tuning (tests, benchmarks). */
+  hub?: Omit<WsHubOptions, 'allowOrigins'>;
+  /** Server log; default none. */
+  log?: (level: LogLevel, message: string, code?: ImuErrorCode) => void;
+}
+
+/** A running bridge. */
+export interface Bridge {
+  http: HttpServerHandle;
+  hub: WsHub;
+  pipeline: Pipeline;
+  /** Page URL, `http://HOST:PORT/`. */
+  url: string;
+  /** Stops source, recording (flushed), clients and server. Idempotent. */
+  close(): Promise<void>;
+}
+
+/** Starts everything; rejects with `IMU_ERR_BAD_OPTION` when the port cannot be bound. */
+export async function startBridge(o: BridgeOptions): Promise<Bridge> {
+  const log = o.log ?? (() => undefined);
+  const { source, host, port, webDir, nodeModulesDir, allowOrigins, hub: hubOptions, log: _log, ...pipelineOptions } = o;
+  const pipeline = new Pipeline(source, { ...pipelineOptions, log });
+  const http = await startHttpServer({
+    host,
+    port,
+    webDir: webDir ?? join(REPO_ROOT, 'web'),
+    nodeModulesDir: nodeModulesDir ?? join(REPO_ROOT, 'node_modules'),
+  });
+  const hub = new WsHub(
+    http,
+    {
+      hello: () => pipeline.hello(),
+      command: (c) => pipeline.command(c),
+      log,
+    },
+    { ...hubOptions, allowOrigins: allowOrigins ?? [] },
+  );
+  pipeline.start(hub);
+  let closing: Promise<void> | null = null;
+  return {
+    http,
+    hub,
+    pipeline,
+    url: `${http.origin}/`,
+    close: () =>
+      (closing ??= (async () => {
+        await pipeline.stop();
+        await hub.close();
+        await http.close();
+      })()),
+  };
+}

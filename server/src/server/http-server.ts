@@ -1,0 +1,151 @@
+/** The HTTP server: serves web/ and the two vendored browser libraries, nothing else. */
+import { createServer, type IncomingMessage, type Server, type ServerResponse } from 'node:http';
+import { createReadStream, promises as fsp } from 'node:fs';
+import { join } from 'node:path';
+import type { AddressInfo } from 'node:net';
+import { ImuError } from '../errors.js';
+import { mimeTypeFor, resolveStaticPath, type StaticMount } from './static-files.js';
+import { importMapHashes, securityHeaders } from './security-headers.js';
+
+/** Where the served files live. */
+export interface HttpServerOptions {
+  /** Interface to listen on; default 127.0.0.1. */
+  host?: string;
+  /** TCP port; 0 picks a free one. Default 8080. */
+  port?: number;
+  /** The page's folder (served at `/`). */
+  webDir: string;
+  /** The project's node_modules (three and uplot are served from there). */
+  nodeModulesDir: string;
+}
+
+/** A listening server. */
+export interface HttpServerHandle {
+  server: Server;
+  host: string;
+  port: number;
+  /** `http://HOST:PORT`, the page's origin. */
+  origin: string;
+  /** Host names (with port) that may appear in a request's Host header / Origin. */
+  hostNames: string[];
+  close(): Promise<void>;
+}
+
+/** True for 127.0.0.0/8, ::1 and localhost. */
+export function isLoopbackHost(host: string): boolean {
+  return host === 'localhost' || host === '::1' || host === '[::1]' || /^127\.\d+\.\d+\.\d+$/.test(host);
+}
+
+function formatHost(host: string): string {
+  return host.includes(':') && !host.startsWith('[') ? `[${host}]` : host;
+}
+
+/** The static mounts of the bridge. */
+export function bridgeMounts(webDir: string, nodeModulesDir: string): StaticMount[] {
+  return [
+    { prefix: '/', dir: webDir },
+    { prefix: '/vendor/three/', dir: join(nodeModulesDir, 'three', 'build') },
+    { prefix: '/vendor/three/addons/', dir: join(nodeModulesDir, 'three', 'examples', 'jsm') },
+    { prefix: '/vendor/uplot/', dir: join(nodeModulesDir, 'uplot', 'dist') },
+  ];
+}
+
+/** Starts listening; resolves once bound. Throws `IMU_ERR_BAD_OPTION` when the port is taken or invalid. */
+export async function startHttpServer(opts: HttpServerOptions): Promise<HttpServerHandle> {
+  const host = opts.host ?? '127.0.0.1';
+  const mounts = bridgeMounts(opts.webDir, opts.nodeModulesDir);
+  const handle: HttpServerHandle = {
+    server: createServer(),
+    host,
+    port: 0,
+    origin: '',
+    hostNames: [],
+    close: () =>
+      new Promise<void>((res) => {
+        handle.server.closeAllConnections();
+        handle.server.close(() => res());
+      }),
+  };
+  handle.server.on('request', (req, res) => {
+    handleRequest(req, res, handle, mounts).catch(() => {
+      if (!res.headersSent) sendError(res, handle, 500, 'internal error');
+      else res.destroy();
+    });
+  });
+  handle.server.on('clientError', (_err, socket) => socket.destroy());
+  await new Promise<void>((res, rej) => {
+    const onError = (err: NodeJS.ErrnoException): void => {
+      rej(new ImuError('IMU_ERR_BAD_OPTION', `option 'http-port': cannot listen on ${host}:${opts.port ?? 8080}: ${err.code ?? err.message}`, { option: 'http-port' }));
+    };
+    handle.server.once('error', onError);
+    handle.server.listen(opts.port ?? 8080, host, () => {
+      handle.server.off('error', onError);
+      res();
+    });
+  });
+  handle.port = (handle.server.address() as AddressInfo).port;
+  handle.origin = `http://${formatHost(host)}:${handle.port}`;
+  const names = new Set([`${formatHost(host)}:${handle.port}`]);
+  // A loopback page may be opened as localhost or 127.0.0.1; both are the page's own origin.
+  if (isLoopbackHost(host)) for (const h of ['127.0.0.1', 'localhost', '[::1]']) names.add(`${h}:${handle.port}`);
+  handle.hostNames = [...names];
+  return handle;
+}
+
+async function handleRequest(req: IncomingMessage, res: ServerResponse, h: HttpServerHandle, mounts: StaticMount[]): Promise<void> {
+  if (isLoopbackHost(h.host) && !h.hostNames.includes(req.headers.host ?? '')) {
+    // DNS-rebinding guard: a loopback server only answers to its own names.
+    sendError(res, h, 421, 'wrong host');
+    return;
+  }
+  if (req.method !== 'GET' && req.method !== 'HEAD') {
+    res.setHeader('Allow', 'GET, HEAD');
+    sendError(res, h, 405, 'method not allowed');
+    return;
+  }
+  const rawPath = (req.url ?? '/').split('?')[0].split('#')[0];
+  const file = resolveStaticPath(rawPath, mounts);
+  if (file === null) {
+    sendError(res, h, rawPath.startsWith('/') ? 404 : 400, 'not found');
+    return;
+  }
+  let size: number;
+  try {
+    const st = await fsp.stat(file);
+    if (!st.isFile()) throw new Error('not a file');
+    size = st.size;
+  } catch {
+    sendError(res, h, 404, 'not found');
+    return;
+  }
+  const type = mimeTypeFor(file);
+  if (type.startsWith('text/html')) {
+    const html = await fsp.readFile(file, 'utf8');
+    const body = Buffer.from(html, 'utf8');
+    writeHead(res, h, 200, type, body.length, importMapHashes(html));
+    res.end(req.method === 'HEAD' ? undefined : body);
+    return;
+  }
+  writeHead(res, h, 200, type, size);
+  if (req.method === 'HEAD') {
+    res.end();
+    return;
+  }
+  const stream = createReadStream(file);
+  stream.on('error', () => res.destroy());
+  stream.pipe(res);
+}
+
+function writeHead(res: ServerResponse, h: HttpServerHandle, status: number, type: string, length: number, hashes: string[] = []): void {
+  res.writeHead(status, {
+    ...securityHeaders(h.origin, hashes),
+    'Content-Type': type,
+    'Content-Length': String(length),
+  });
+}
+
+function sendError(res: ServerResponse, h: HttpServerHandle, status: number, message: string): void {
+  const body = Buffer.from(`${status} ${message}\n`, 'utf8');
+  writeHead(res, h, status, 'text/plain; charset=utf-8', body.length);
+  res.end(body);
+}

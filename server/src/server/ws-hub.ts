@@ -1,0 +1,250 @@
+/**
+ * The WebSocket hub: accepts page connections on `/ws` (Origin-checked), fans server messages out
+ * with per-client backpressure, and turns client messages into validated commands with replies.
+ */
+import type { IncomingMessage } from 'node:http';
+import type { Duplex } from 'node:stream';
+import { WebSocketServer, WebSocket, type RawData } from 'ws';
+import { ImuError, type ImuErrorCode } from '../errors.js';
+import { MAX_MESSAGE_BYTES, parseClientMessage, type Command, type CommandId } from './command-schema.js';
+import { TokenBucket } from './token-bucket.js';
+import type { HttpServerHandle } from './http-server.js';
+import { isLoopbackHost } from './http-server.js';
+
+/** Log levels as on the page. */
+export type LogLevel = 'info' | 'warn' | 'error';
+
+/** Hub tuning; all optional. */
+export interface WsHubOptions {
+  /** Extra allowed origins besides the page's own (`--allow-origin`). Default []. */
+  allowOrigins?: readonly string[];
+  /** Upgrade path. Default `/ws`. */
+  path?: string;
+  /** Ping interval, ms; a client that missed the previous pong is terminated. Default 10000. */
+  heartbeatMs?: number;
+  /** Above this many buffered bytes, droppable messages (orientation, plot) are skipped. Default 64 KiB. */
+  dropAboveBytes?: number;
+  /** Above this many buffered bytes the client is stuck and is terminated. Default 2 MiB. */
+  terminateAboveBytes?: number;
+  /** Commands per second per client (token bucket refill). Default 50. */
+  commandsPerS?: number;
+  /** Token bucket size. Default 50. */
+  commandBurst?: number;
+}
+
+/** Defaults of {@link WsHubOptions}. */
+export const DEFAULT_WS_HUB_OPTIONS: Readonly<Required<WsHubOptions>> = Object.freeze({
+  allowOrigins: [],
+  path: '/ws',
+  heartbeatMs: 10_000,
+  dropAboveBytes: 64 * 1024,
+  terminateAboveBytes: 2 * 1024 * 1024,
+  commandsPerS: 50,
+  commandBurst: 50,
+});
+
+/** What the hub needs from the bridge. */
+export interface WsHubHandlers {
+  /** The `hello` message for a new client. */
+  hello(): object;
+  /** Executes a command; the return value is the reply's `result`; throw an `ImuError` to refuse. */
+  command(command: Command, clientId: number): unknown | Promise<unknown>;
+  /** Server-side log line (console); `code` when there is one. */
+  log(level: LogLevel, message: string, code?: ImuErrorCode): void;
+}
+
+interface Client {
+  id: number;
+  ws: WebSocket;
+  alive: boolean;
+  bucket: TokenBucket;
+  /** Newest droppable message not yet sent because the client was congested. */
+  pending: Buffer | null;
+}
+
+/** Fans messages out to page clients and dispatches their commands. */
+export class WsHub {
+  private readonly opts: Required<WsHubOptions>;
+  private readonly wss: WebSocketServer;
+  private readonly clients = new Map<number, Client>();
+  private readonly timer: NodeJS.Timeout;
+  private nextId = 1;
+  private readonly origins: Set<string>;
+  private readonly onUpgrade: (req: IncomingMessage, socket: Duplex, head: Buffer) => void;
+  /** Droppable messages skipped for congested clients since start. */
+  droppedMessages = 0;
+
+  constructor(
+    private readonly http: HttpServerHandle,
+    private readonly handlers: WsHubHandlers,
+    options: WsHubOptions = {},
+  ) {
+    this.opts = { ...DEFAULT_WS_HUB_OPTIONS, ...options };
+    this.origins = new Set([...http.hostNames.map((h) => `http://${h}`), ...this.opts.allowOrigins]);
+    this.wss = new WebSocketServer({ noServer: true, maxPayload: MAX_MESSAGE_BYTES, perMessageDeflate: false, clientTracking: false });
+    this.onUpgrade = (req, socket, head) => this.upgrade(req, socket, head);
+    http.server.on('upgrade', this.onUpgrade);
+    this.timer = setInterval(() => this.heartbeat(), this.opts.heartbeatMs);
+    this.timer.unref();
+  }
+
+  /** Number of connected clients. */
+  get clientCount(): number {
+    return this.clients.size;
+  }
+
+  /** Sends a droppable message (orientation, plot): skipped for a congested client, newest wins. */
+  broadcastDroppable(msg: object): void {
+    if (this.clients.size === 0) return;
+    const buf = Buffer.from(JSON.stringify(msg), 'utf8');
+    for (const c of this.clients.values()) {
+      if (c.ws.readyState !== WebSocket.OPEN) continue;
+      if (c.ws.bufferedAmount > this.opts.dropAboveBytes) {
+        if (c.pending !== null) this.droppedMessages++;
+        c.pending = buf;
+        continue;
+      }
+      if (c.pending !== null) {
+        // The newer message supersedes the pending one.
+        this.droppedMessages++;
+        c.pending = null;
+      }
+      c.ws.send(buf, { binary: false });
+    }
+  }
+
+  /** Sends a message every client must get (status, log): always queued, stuck clients are dropped. */
+  broadcast(msg: object): void {
+    if (this.clients.size === 0) return;
+    const buf = Buffer.from(JSON.stringify(msg), 'utf8');
+    for (const c of this.clients.values()) {
+      this.flushPending(c);
+      this.sendReliable(c, buf);
+    }
+  }
+
+  /** Closes every client and detaches from the HTTP server. */
+  async close(): Promise<void> {
+    clearInterval(this.timer);
+    this.http.server.off('upgrade', this.onUpgrade);
+    for (const c of this.clients.values()) c.ws.terminate();
+    this.clients.clear();
+    await new Promise<void>((res) => this.wss.close(() => res()));
+  }
+
+  private upgrade(req: IncomingMessage, socket: Duplex, head: Buffer): void {
+    socket.on('error', () => socket.destroy());
+    const path = (req.url ?? '').split('?')[0];
+    if (path !== this.opts.path) {
+      refuse(socket, 404, 'Not Found');
+      return;
+    }
+    if (isLoopbackHost(this.http.host) && !this.http.hostNames.includes(req.headers.host ?? '')) {
+      refuse(socket, 421, 'Misdirected Request');
+      return;
+    }
+    const origin = req.headers.origin;
+    if (origin === undefined || !this.origins.has(origin)) {
+      this.handlers.log('warn', `IMU_ERR_ORIGIN: refused WebSocket from origin ${JSON.stringify(origin ?? null)} (${req.socket.remoteAddress ?? '?'})`, 'IMU_ERR_ORIGIN');
+      refuse(socket, 403, 'Forbidden');
+      return;
+    }
+    this.wss.handleUpgrade(req, socket, head, (ws) => this.accept(ws));
+  }
+
+  private accept(ws: WebSocket): void {
+    const c: Client = { id: this.nextId++, ws, alive: true, bucket: new TokenBucket(this.opts.commandsPerS, this.opts.commandBurst), pending: null };
+    this.clients.set(c.id, c);
+    ws.on('pong', () => {
+      c.alive = true;
+    });
+    ws.on('message', (data: RawData, isBinary: boolean) => this.onMessage(c, data, isBinary));
+    ws.on('error', () => ws.terminate());
+    ws.on('close', () => this.clients.delete(c.id));
+    this.sendReliable(c, Buffer.from(JSON.stringify(this.handlers.hello()), 'utf8'));
+  }
+
+  private onMessage(c: Client, data: RawData, isBinary: boolean): void {
+    if (!c.bucket.take()) {
+      this.reply(c, null, { code: 'IMU_ERR_RATE_LIMITED', message: `more than ${this.opts.commandsPerS} commands/s` });
+      return;
+    }
+    if (isBinary) {
+      this.reply(c, null, { code: 'IMU_ERR_BAD_MESSAGE', message: 'binary messages are not accepted' });
+      return;
+    }
+    const text = Array.isArray(data) ? Buffer.concat(data).toString('utf8') : Buffer.from(data as ArrayBuffer).toString('utf8');
+    const parsed = parseClientMessage(text);
+    if (!parsed.ok) {
+      this.reply(c, parsed.id, { code: parsed.code, message: parsed.message });
+      return;
+    }
+    let result: unknown;
+    try {
+      result = this.handlers.command(parsed.command, c.id);
+    } catch (err) {
+      this.reply(c, parsed.id, errorOf(err, this.handlers));
+      return;
+    }
+    if (result instanceof Promise) {
+      result.then(
+        (r) => this.reply(c, parsed.id, undefined, r),
+        (err) => this.reply(c, parsed.id, errorOf(err, this.handlers)),
+      );
+    } else {
+      this.reply(c, parsed.id, undefined, result);
+    }
+  }
+
+  private reply(c: Client, id: CommandId, error?: { code: ImuErrorCode; message: string }, result?: unknown): void {
+    const msg = error ? { type: 'reply', id, ok: false, error } : { type: 'reply', id, ok: true, ...(result === undefined ? {} : { result }) };
+    this.sendReliable(c, Buffer.from(JSON.stringify(msg), 'utf8'));
+  }
+
+  private sendReliable(c: Client, buf: Buffer): void {
+    if (c.ws.readyState !== WebSocket.OPEN) return;
+    if (c.ws.bufferedAmount + buf.length > this.opts.terminateAboveBytes) {
+      this.handlers.log('warn', `client ${c.id} is not reading (${c.ws.bufferedAmount} bytes queued); disconnected`);
+      c.ws.terminate();
+      this.clients.delete(c.id);
+      return;
+    }
+    c.ws.send(buf, { binary: false });
+  }
+
+  private heartbeat(): void {
+    for (const c of this.clients.values()) {
+      if (!c.alive) {
+        c.ws.terminate();
+        this.clients.delete(c.id);
+        continue;
+      }
+      c.alive = false;
+      c.ws.ping();
+      this.flushPending(c);
+    }
+  }
+
+  /** A congested client that has drained since gets its newest pending message now. */
+  private flushPending(c: Client): void {
+    if (c.pending !== null && c.ws.readyState === WebSocket.OPEN && c.ws.bufferedAmount <= this.opts.dropAboveBytes) {
+      c.ws.send(c.pending, { binary: false });
+      c.pending = null;
+    }
+  }
+}
+
+function errorOf(err: unknown, handlers: WsHubHandlers): { code: ImuErrorCode; message: string } {
+  if (err instanceof ImuError) return { code: err.code, message: err.message };
+  handlers.log('error', `IMU_ERR_INTERNAL: command failed: ${(err as Error)?.stack ?? String(err)}`, 'IMU_ERR_INTERNAL');
+  return { code: 'IMU_ERR_INTERNAL', message: 'internal error (see server log)' };
+}
+
+function refuse(socket: Duplex, status: number, text: string): void {
+  if (!socket.writable) {
+    socket.destroy();
+    return;
+  }
+  socket.once('finish', () => socket.destroy());
+  socket.end(`HTTP/1.1 ${status} ${text}\r\nConnection: close\r\nContent-Length: 0\r\n\r\n`);
+}

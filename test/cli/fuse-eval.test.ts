@@ -1,0 +1,85 @@
+import { describe, it, expect } from 'vitest';
+import { mkdtempSync, readFileSync } from 'node:fs';
+import { tmpdir } from 'node:os';
+import { join } from 'node:path';
+import { runCli, EXIT_OK, EXIT_RUNTIME, EXIT_USAGE } from '../../server/src/cli/main.js';
+import { readTrial } from '../../server/src/dataset/trial-reader.js';
+import { scoreTrial } from '../../server/src/dataset/broad-metric.js';
+import { bufferIo } from './helpers.js';
+
+const TRIAL = 'data/broad/02_undisturbed_slow_rotation_B.csv.gz';
+const dir = mkdtempSync(join(tmpdir(), 'imu-cli-'));
+
+function readEstimates(path: string): Float64Array {
+  const lines = readFileSync(path, 'utf8').trim().split('\n');
+  expect(lines[0]).toBe('t,w,x,y,z');
+  const q = new Float64Array(4 * (lines.length - 1));
+  lines.slice(1).forEach((l, i) => l.split(',').slice(1).forEach((v, c) => (q[4 * i + c] = Number(v))));
+  return q;
+}
+
+describe('fuse / eval / synth', () => {
+  it('fuse on the trial and on its synthesised dump agree within 0.2° total RMSE (acceptance)', async () => {
+    const trial = readTrial(TRIAL);
+    const dump = join(dir, 't02.dump');
+    expect(await runCli(['synth', TRIAL, '--out', dump], bufferIo())).toBe(EXIT_OK);
+    const fromCsv = join(dir, 'csv.est.csv');
+    const fromDump = join(dir, 'dump.est.csv');
+    expect(await runCli(['fuse', TRIAL, '--out', fromCsv], bufferIo())).toBe(EXIT_OK);
+    expect(await runCli(['fuse', dump, '--out', fromDump], bufferIo())).toBe(EXIT_OK);
+    const a = readEstimates(fromCsv);
+    const b = readEstimates(fromDump);
+    expect(a.length).toBe(4 * trial.length);
+    expect(b.length).toBe(4 * trial.length);
+    const sa = scoreTrial(a, trial, { sixD: false });
+    const sb = scoreTrial(b, trial, { sixD: false });
+    expect(sa.total_deg).toBeLessThan(10);
+    expect(Math.abs(sa.total_deg - sb.total_deg)).toBeLessThan(0.2);
+  });
+
+  it('eval prints JSON per trial with the mean, via the CSV and via a dump, and scores prediction', async () => {
+    const run = async (extra: string[]): Promise<{ trials: Array<{ score: { total_deg: number }; prediction?: { removed_deg: number; predicted: { total_deg: number } } }>; mean: { total_deg: number } }> => {
+      const io = bufferIo();
+      expect(await runCli(['eval', TRIAL, '--json', ...extra], io)).toBe(EXIT_OK);
+      return JSON.parse(io.stdout);
+    };
+    const csv = await run(['--predict', '50']);
+    const viaDump = await run(['--via-dump']);
+    expect(csv.trials).toHaveLength(1);
+    expect(csv.mean.total_deg).toBe(csv.trials[0].score.total_deg);
+    expect(Math.abs(csv.mean.total_deg - viaDump.mean.total_deg)).toBeLessThan(0.2);
+    const p = csv.trials[0].prediction!;
+    expect(Number.isFinite(p.predicted.total_deg)).toBe(true);
+    expect(p.removed_deg).toBeGreaterThan(0);
+    const table = bufferIo();
+    expect(await runCli(['eval', TRIAL, '--filter', 'madgwick', '--no-mag'], table)).toBe(EXIT_OK);
+    expect(table.stdout).toMatch(/madgwick \(6D\)\ntrial\s+total°\s+heading°\s+incl°\s+n\n02_undisturbed_slow_rotation_B\s+\d+\.\d{3}/);
+    expect(table.stdout).toMatch(/\nmean\s+\d+\.\d{3}/);
+  });
+
+  it('exit codes: usage errors 2, runtime errors 1 with the code', async () => {
+    const io = bufferIo();
+    expect(await runCli(['fuse', TRIAL, '--out', join(dir, 'x.csv'), '--filter', 'nope'], io)).toBe(EXIT_USAGE);
+    expect(io.stderr).toContain("unknown filter 'nope'");
+    expect(await runCli(['eval'], bufferIo())).toBe(EXIT_USAGE);
+    expect(await runCli(['eval', TRIAL, '--predict', 'soon'], bufferIo())).toBe(EXIT_USAGE);
+    const missing = bufferIo();
+    expect(await runCli(['fuse', join(dir, 'missing.dump'), '--out', join(dir, 'y.csv')], missing)).toBe(EXIT_RUNTIME);
+    expect(missing.stderr).toContain('IMU_ERR_FILE');
+    const help = bufferIo();
+    expect(await runCli(['eval', '--help'], help)).toBe(EXIT_OK);
+    expect(help.stdout).toContain('--predict <ms>');
+  });
+});
+
+describe('calibrate mag', () => {
+  it('fits the magnetometer of a dump and stores it for a serial number', async () => {
+    const cfg = mkdtempSync(join(tmpdir(), 'imu-cfg-'));
+    const io = bufferIo();
+    expect(await runCli(['calibrate', 'mag', 'data/replay/broad-02-synth.dump', '--serial', 'SN42', '--config-dir', cfg], io)).toBe(EXIT_OK);
+    expect(io.stdout).toMatch(/field \(µT\):\s+4\d\.\d\d/);
+    const stored = JSON.parse(readFileSync(join(cfg, 'calibration.json'), 'utf8')) as { devices: Record<string, { magOffset: number[] }> };
+    expect(stored.devices.SN42.magOffset).toHaveLength(3);
+    expect(await runCli(['calibrate', 'mag', join(dir, 'none.dump')], bufferIo())).toBe(EXIT_RUNTIME);
+  });
+});

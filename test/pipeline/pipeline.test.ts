@@ -1,0 +1,126 @@
+import { describe, it, expect, afterEach } from 'vitest';
+import { EventEmitter } from 'node:events';
+import { mkdtempSync, readFileSync } from 'node:fs';
+import { tmpdir } from 'node:os';
+import { join } from 'node:path';
+import { Pipeline, type MessageSink } from '../../server/src/pipeline/pipeline.js';
+import { readTrial } from '../../server/src/dataset/trial-reader.js';
+import { synthDump } from '../../server/src/dataset/synth-dump.js';
+import type { ByteSource, SourceStatus } from '../../server/src/sources/byte-source.js';
+
+class FakeSource extends EventEmitter implements ByteSource {
+  readonly kind = 'simulate' as const;
+  st: SourceStatus = { kind: 'simulate', name: 'fake', state: 'connecting', reconnects: 0 };
+  start(): void {
+    this.st = { ...this.st, state: 'open' };
+    this.emit('status', this.st);
+  }
+  async stop(): Promise<void> {
+    this.st = { ...this.st, state: 'closed' };
+  }
+  write(): boolean {
+    return false;
+  }
+  status(): SourceStatus {
+    return this.st;
+  }
+}
+
+class Sink implements MessageSink {
+  msgs: Array<Record<string, unknown>> = [];
+  clientCount = 1;
+  droppedMessages = 0;
+  broadcastDroppable(m: object): void {
+    this.msgs.push(m as Record<string, unknown>);
+  }
+  broadcast(m: object): void {
+    this.msgs.push(JSON.parse(JSON.stringify(m)) as Record<string, unknown>);
+  }
+}
+
+const trial = readTrial('data/broad/02_undisturbed_slow_rotation_B.csv.gz');
+const dump = synthDump(trial).subarray(0, 30 * 2000);
+let p: Pipeline;
+afterEach(async () => {
+  await p.stop();
+});
+
+describe('Pipeline', () => {
+  it('turns source bytes into orientation messages, status counters and a byte-exact recording', async () => {
+    const src = new FakeSource();
+    const sink = new Sink();
+    p = new Pipeline(src, { recordDir: mkdtempSync(join(tmpdir(), 'imu-pl-')) });
+    p.start(sink);
+    const rec = (await p.command({ cmd: 'record_start', name: 'r.dump' })) as { path: string };
+    for (let i = 0; i < dump.length; i += 97) src.emit('data', dump.subarray(i, i + 97));
+    const stopped = (await p.command({ cmd: 'record_stop' })) as { bytes: number };
+    expect(stopped.bytes).toBe(dump.length);
+    expect(readFileSync(rec.path).equals(dump)).toBe(true);
+    const ori = sink.msgs.filter((m) => m.type === 'orientation');
+    expect(ori.length).toBeGreaterThan(1900);
+    for (let i = 1; i < ori.length; i++) expect(ori[i].seq).toBe(((ori[i - 1].seq as number) + 1) & 0xffff);
+    const q = ori[ori.length - 1].q as number[];
+    expect(Math.hypot(...q)).toBeCloseTo(1, 9);
+    const st = p.status();
+    expect(st.counters.samples).toBe(p.samples);
+    expect(st.counters.crc_errors).toBe(0);
+    expect(st.device).toMatchObject({ rateHz: 286, gyroFsDps: 2000 });
+    expect(st.stream).toBe('binary');
+    expect(st.rate_hz).toBeGreaterThan(0);
+    expect(st.source.state).toBe('open');
+  });
+
+  it('wires the filter and prediction commands, and refuses replay commands on a non-replay source', async () => {
+    const src = new FakeSource();
+    const sink = new Sink();
+    p = new Pipeline(src, { recordDir: mkdtempSync(join(tmpdir(), 'imu-pl-')) });
+    p.start(sink);
+    expect(p.command({ cmd: 'set_filter', name: 'madgwick' })).toMatchObject({ filter: 'madgwick' });
+    expect(p.command({ cmd: 'set_params', params: { beta: 0.05 } })).toMatchObject({ params: { beta: 0.05 } });
+    expect(p.command({ cmd: 'set_compare', filters: ['vqf'] })).toEqual({ compare: ['vqf'] });
+    expect(p.command({ cmd: 'set_predict', enabled: true, horizon_ms: 30 })).toEqual({ enabled: true, horizon_ms: 30 });
+    src.emit('data', dump.subarray(0, 3000));
+    const last = sink.msgs.filter((m) => m.type === 'orientation').pop()!;
+    expect(last.filter).toBe('madgwick');
+    expect(last.predict_ms).toBe(30);
+    expect(Object.keys(last.compare as object)).toEqual(['vqf']);
+    expect((last.q_pred as number[]).length).toBe(4);
+    expect(() => p.command({ cmd: 'replay_pause' })).toThrow(expect.objectContaining({ code: 'IMU_ERR_BAD_OPTION' }));
+    expect(() => p.command({ cmd: 'set_filter', name: 'nope' })).toThrow(expect.objectContaining({ code: 'IMU_ERR_UNKNOWN_FILTER' }));
+    expect(p.status().filter.name).toBe('madgwick');
+  });
+
+  it('counts garbage and a device reset, and keeps running', async () => {
+    const src = new FakeSource();
+    const sink = new Sink();
+    p = new Pipeline(src, { recordDir: mkdtempSync(join(tmpdir(), 'imu-pl-')) });
+    p.start(sink);
+    src.emit('data', dump.subarray(0, 20000));
+    src.emit('data', Buffer.from([1, 2, 3, 4, 5, 0, 0x55, 0x66, 0x77, 0]));
+    src.emit('data', dump);
+    const st = p.status();
+    expect(st.counters.resets).toBe(1);
+    expect(st.counters.resyncs + st.counters.crc_errors + st.counters.bad_frames).toBeGreaterThanOrEqual(1);
+    expect(sink.msgs.some((m) => m.type === 'log' && m.code === 'IMU_ERR_DEVICE_RESET')).toBe(true);
+    expect(p.samples).toBeGreaterThan(2500);
+  });
+
+  it('shows the orientation of a board running the course text stream', async () => {
+    const src = new FakeSource();
+    const sink = new Sink();
+    p = new Pipeline(src, { recordDir: mkdtempSync(join(tmpdir(), 'imu-pl-')) });
+    p.start(sink);
+    let text = '';
+    for (let i = 0; i < 20; i++) text += `QG 1.000 0.000 0.000 0.000\nEA 0.0 0.0 0.0\nQC 0.707 0.707 0.000 0.000\nGYR: 0.5 0 0\n`;
+    src.emit('data', Buffer.from(text, 'latin1'));
+    expect(p.status().stream).toBe('text');
+    const ori = sink.msgs.filter((m) => m.type === 'orientation');
+    expect(ori.length).toBeGreaterThan(10);
+    const last = ori[ori.length - 1];
+    expect(last.filter).toBe('device');
+    expect(Object.keys(last.compare as object)).toEqual(['device-gyro']);
+    const q = last.q as number[];
+    expect(Math.hypot(...q)).toBeCloseTo(1, 6);
+    expect(p.status().counters.text_records).toBeGreaterThan(60);
+  });
+});

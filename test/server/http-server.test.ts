@@ -1,0 +1,85 @@
+import { describe, it, expect, beforeAll, afterAll } from 'vitest';
+import { mkdtempSync, mkdirSync, writeFileSync } from 'node:fs';
+import { tmpdir } from 'node:os';
+import { join, resolve } from 'node:path';
+import { request } from 'node:http';
+import { startHttpServer, isLoopbackHost, type HttpServerHandle } from '../../server/src/server/http-server.js';
+
+let h: HttpServerHandle;
+const web = mkdtempSync(join(tmpdir(), 'imu-web-'));
+
+function get(path: string, method = 'GET', host?: string): Promise<{ status: number; headers: Record<string, string | string[] | undefined>; body: string }> {
+  return new Promise((res, rej) => {
+    const req = request({ host: '127.0.0.1', port: h.port, path, method, headers: host ? { host } : {} }, (r) => {
+      let body = '';
+      r.setEncoding('utf8');
+      r.on('data', (d: string) => (body += d));
+      r.on('end', () => res({ status: r.statusCode ?? 0, headers: r.headers, body }));
+    });
+    req.on('error', rej);
+    req.end();
+  });
+}
+
+beforeAll(async () => {
+  writeFileSync(join(web, 'index.html'), '<!doctype html><script type="importmap">{"imports":{}}</script><script src="app.js" type="module"></script>');
+  mkdirSync(join(web, 'js'));
+  writeFileSync(join(web, 'js', 'app.js'), 'export {};');
+  writeFileSync(join(web, 'style.css'), 'body{}');
+  h = await startHttpServer({ host: '127.0.0.1', port: 0, webDir: web, nodeModulesDir: resolve('node_modules') });
+});
+afterAll(async () => {
+  await h.close();
+});
+
+describe('http server', () => {
+  it('serves the page with CSP, nosniff and the import map hash', async () => {
+    const r = await get('/');
+    expect(r.status).toBe(200);
+    expect(r.headers['content-type']).toBe('text/html; charset=utf-8');
+    expect(r.headers['x-content-type-options']).toBe('nosniff');
+    const csp = String(r.headers['content-security-policy']);
+    expect(csp).toContain(`connect-src 'self' ws://127.0.0.1:${h.port}`);
+    expect(csp).toMatch(/script-src 'self' 'sha256-[A-Za-z0-9+/=]+'/);
+    expect(h.origin).toBe(`http://127.0.0.1:${h.port}`);
+  });
+
+  it('serves JS and CSS with their MIME types, and the vendored libraries', async () => {
+    expect((await get('/js/app.js')).headers['content-type']).toBe('text/javascript; charset=utf-8');
+    expect((await get('/style.css')).headers['content-type']).toBe('text/css; charset=utf-8');
+    const three = await get('/vendor/three/three.module.js', 'HEAD');
+    expect(three.status).toBe(200);
+    expect(three.headers['content-type']).toBe('text/javascript; charset=utf-8');
+    expect((await get('/vendor/three/addons/controls/OrbitControls.js', 'HEAD')).status).toBe(200);
+    expect((await get('/vendor/uplot/uPlot.esm.js', 'HEAD')).status).toBe(200);
+    expect((await get('/vendor/uplot/uPlot.min.css', 'HEAD')).headers['content-type']).toBe('text/css; charset=utf-8');
+  });
+
+  it('refuses traversal, hidden files and unknown paths with 404, other methods with 405', async () => {
+    for (const p of ['/../package.json', '/%2e%2e/package.json', '/vendor/three/%2e%2e/package.json', '/vendor/uplot/..%2f..%2fpackage.json', '/a%00', '/nope.js', '/js']) {
+      const r = await get(p);
+      expect(r.status, p).toBe(404);
+      expect(r.headers['content-security-policy'], p).toBeDefined();
+    }
+    const post = await get('/', 'POST');
+    expect(post.status).toBe(405);
+    expect(post.headers.allow).toBe('GET, HEAD');
+  });
+
+  it('answers only to its own host names (DNS rebinding)', async () => {
+    expect((await get('/', 'GET', `localhost:${h.port}`)).status).toBe(200);
+    expect((await get('/', 'GET', 'evil.example:80')).status).toBe(421);
+  });
+
+  it('knows loopback hosts', () => {
+    expect(isLoopbackHost('127.0.0.1')).toBe(true);
+    expect(isLoopbackHost('127.1.2.3')).toBe(true);
+    expect(isLoopbackHost('::1')).toBe(true);
+    expect(isLoopbackHost('0.0.0.0')).toBe(false);
+    expect(isLoopbackHost('192.168.1.2')).toBe(false);
+  });
+
+  it('reports a taken port as IMU_ERR_BAD_OPTION', async () => {
+    await expect(startHttpServer({ port: h.port, webDir: web, nodeModulesDir: 'node_modules' })).rejects.toMatchObject({ code: 'IMU_ERR_BAD_OPTION' });
+  });
+});

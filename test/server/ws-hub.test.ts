@@ -1,0 +1,192 @@
+import { describe, it, expect, beforeEach, afterEach } from 'vitest';
+import { mkdtempSync } from 'node:fs';
+import { tmpdir } from 'node:os';
+import { join } from 'node:path';
+import { WebSocket } from 'ws';
+import { startHttpServer, type HttpServerHandle } from '../../server/src/server/http-server.js';
+import { WsHub, type WsHubOptions } from '../../server/src/server/ws-hub.js';
+import { ImuError } from '../../server/src/errors.js';
+import type { Command } from '../../server/src/server/command-schema.js';
+
+let h: HttpServerHandle;
+let hub: WsHub;
+const logs: string[] = [];
+const commands: Command[] = [];
+
+async function setup(opts: WsHubOptions = {}): Promise<void> {
+  h = await startHttpServer({ port: 0, webDir: mkdtempSync(join(tmpdir(), 'imu-web-')), nodeModulesDir: 'node_modules' });
+  hub = new WsHub(
+    h,
+    {
+      hello: () => ({ type: 'hello', protocol: 1 }),
+      command: (c) => {
+        commands.push(c);
+        if (c.cmd === 'set_filter' && c.name === 'nope') throw new ImuError('IMU_ERR_UNKNOWN_FILTER', 'no such filter');
+        if (c.cmd === 'reset_filter') throw new TypeError('boom');
+        if (c.cmd === 'estimate_bias') return Promise.resolve({ bias: [0, 0, 0] });
+        return { done: c.cmd };
+      },
+      log: (_l, m) => logs.push(m),
+    },
+    opts,
+  );
+}
+
+interface Client {
+  ws: WebSocket;
+  msgs: Array<Record<string, unknown>>;
+  next(pred: (m: Record<string, unknown>) => boolean): Promise<Record<string, unknown>>;
+}
+
+function connect(origin: string | null = h.origin): Promise<Client> {
+  const ws = new WebSocket(`ws://127.0.0.1:${h.port}/ws`, origin !== null ? { origin } : {});
+  const msgs: Array<Record<string, unknown>> = [];
+  const waiters: Array<{ pred: (m: Record<string, unknown>) => boolean; res: (m: Record<string, unknown>) => void }> = [];
+  ws.on('message', (d) => {
+    const m = JSON.parse(String(d)) as Record<string, unknown>;
+    msgs.push(m);
+    for (const w of [...waiters]) if (w.pred(m)) {
+      waiters.splice(waiters.indexOf(w), 1);
+      w.res(m);
+    }
+  });
+  const next = (pred: (m: Record<string, unknown>) => boolean): Promise<Record<string, unknown>> => {
+    const found = msgs.find(pred);
+    if (found) return Promise.resolve(found);
+    return new Promise((res) => waiters.push({ pred, res }));
+  };
+  return new Promise((res, rej) => {
+    ws.once('open', () => res({ ws, msgs, next }));
+    ws.once('unexpected-response', (_req, r) => rej(new Error(`HTTP ${r.statusCode}`)));
+    ws.once('error', rej);
+  });
+}
+
+const reply = (id: unknown) => (m: Record<string, unknown>) => m.type === 'reply' && m.id === id;
+
+beforeEach(() => {
+  logs.length = 0;
+  commands.length = 0;
+});
+afterEach(async () => {
+  await hub.close();
+  await h.close();
+});
+
+describe('WsHub', () => {
+  it('greets with hello and answers commands with replies', async () => {
+    await setup();
+    const c = await connect();
+    expect((await c.next((m) => m.type === 'hello')).protocol).toBe(1);
+    c.ws.send(JSON.stringify({ type: 'cmd', id: 7, cmd: 'get_status' }));
+    expect(await c.next(reply(7))).toEqual({ type: 'reply', id: 7, ok: true, result: { done: 'get_status' } });
+    c.ws.send(JSON.stringify({ type: 'cmd', id: 'b', cmd: 'estimate_bias' }));
+    expect(await c.next(reply('b'))).toMatchObject({ ok: true, result: { bias: [0, 0, 0] } });
+    expect(commands[1]).toEqual({ cmd: 'estimate_bias', seconds: 2 });
+    expect(hub.clientCount).toBe(1);
+    c.ws.close();
+  });
+
+  it('refuses foreign and missing origins at the upgrade with 403 and logs IMU_ERR_ORIGIN', async () => {
+    await setup({ allowOrigins: ['http://tools.local:9000'] });
+    await expect(connect('http://evil.example')).rejects.toThrow('HTTP 403');
+    await expect(connect(null)).rejects.toThrow('HTTP 403');
+    expect(logs.filter((l) => l.startsWith('IMU_ERR_ORIGIN'))).toHaveLength(2);
+    (await connect('http://tools.local:9000')).ws.close();
+    (await connect(`http://localhost:${h.port}`)).ws.close();
+  });
+
+  it('answers bad, unknown, failing and refused commands with codes and survives', async () => {
+    await setup();
+    const c = await connect();
+    c.ws.send('{nope');
+    expect(await c.next((m) => m.type === 'reply' && m.id === null)).toMatchObject({ ok: false, error: { code: 'IMU_ERR_BAD_MESSAGE' } });
+    c.ws.send(JSON.stringify({ type: 'cmd', id: 2, cmd: 'rm_rf' }));
+    expect(await c.next(reply(2))).toMatchObject({ ok: false, error: { code: 'IMU_ERR_UNKNOWN_COMMAND' } });
+    c.ws.send(JSON.stringify({ type: 'cmd', id: 3, cmd: 'set_filter', args: { name: 'nope' } }));
+    expect(await c.next(reply(3))).toMatchObject({ ok: false, error: { code: 'IMU_ERR_UNKNOWN_FILTER' } });
+    c.ws.send(JSON.stringify({ type: 'cmd', id: 4, cmd: 'reset_filter' }));
+    expect(await c.next(reply(4))).toMatchObject({ ok: false, error: { code: 'IMU_ERR_INTERNAL' } });
+    c.ws.send(Buffer.from([1, 2, 3]), { binary: true });
+    await c.next((m) => m.type === 'reply' && (m.error as { message?: string })?.message === 'binary messages are not accepted');
+    c.ws.send(JSON.stringify({ type: 'cmd', id: 5, cmd: 'get_status' }));
+    expect(await c.next(reply(5))).toMatchObject({ ok: true });
+    // Oversized: the ws layer closes with 1009; the server keeps serving others.
+    const closed = new Promise<number>((res) => c.ws.once('close', (code) => res(code)));
+    c.ws.send('x'.repeat(5000));
+    expect(await closed).toBe(1009);
+    const d = await connect();
+    d.ws.send(JSON.stringify({ type: 'cmd', id: 6, cmd: 'get_status' }));
+    expect(await d.next(reply(6))).toMatchObject({ ok: true });
+    d.ws.close();
+  });
+
+  it('rate-limits a flooding client with IMU_ERR_RATE_LIMITED', async () => {
+    await setup({ commandsPerS: 50, commandBurst: 50 });
+    const c = await connect();
+    for (let i = 0; i < 80; i++) c.ws.send(JSON.stringify({ type: 'cmd', id: i, cmd: 'get_status' }));
+    await c.next(reply(49));
+    await c.next((m) => m.type === 'reply' && (m.error as { code?: string })?.code === 'IMU_ERR_RATE_LIMITED');
+    await new Promise((r) => setTimeout(r, 100));
+    const limited = c.msgs.filter((m) => (m.error as { code?: string } | undefined)?.code === 'IMU_ERR_RATE_LIMITED').length;
+    expect(limited).toBeGreaterThanOrEqual(25);
+    expect(limited).toBeLessThanOrEqual(30);
+    c.ws.close();
+  });
+
+  it('a paused client costs bounded memory and receives the newest orientation when it resumes', async () => {
+    await setup({ dropAboveBytes: 16 * 1024, terminateAboveBytes: 8 * 1024 * 1024 });
+    const slow = await connect();
+    const fast = await connect();
+    await slow.next((m) => m.type === 'hello');
+    const sock = (slow.ws as unknown as { _socket: { pause(): void; resume(): void } })._socket;
+    sock.pause();
+    const pad = 'p'.repeat(400);
+    const N = 20_000;
+    for (let seq = 0; seq < N; seq++) {
+      hub.broadcastDroppable({ type: 'orientation', seq, pad });
+      if (seq % 1000 === 0) await new Promise((r) => setImmediate(r));
+    }
+    await fast.next((m) => m.type === 'orientation' && m.seq === N - 1);
+    expect(hub.droppedMessages).toBeGreaterThan(N / 2);
+    sock.resume();
+    // Status ticks (2 Hz in the bridge) flush the pending newest sample once the socket drained.
+    const tick = setInterval(() => hub.broadcast({ type: 'status' }), 10);
+    await slow.next((m) => m.type === 'orientation' && m.seq === N - 1);
+    clearInterval(tick);
+    const got = slow.msgs.filter((m) => m.type === 'orientation').map((m) => m.seq as number);
+    expect(got.length).toBeLessThan(N / 2);
+    expect(got[got.length - 1]).toBe(N - 1);
+    for (let i = 1; i < got.length; i++) expect(got[i]).toBeGreaterThan(got[i - 1]);
+    slow.ws.close();
+    fast.ws.close();
+  });
+
+  it('disconnects a client that stops reading reliable messages', async () => {
+    await setup({ terminateAboveBytes: 64 * 1024 });
+    const stuck = await connect();
+    await stuck.next((m) => m.type === 'hello');
+    (stuck.ws as unknown as { _socket: { pause(): void } })._socket.pause();
+    const closed = new Promise<void>((res) => stuck.ws.once('close', () => res()));
+    const pad = 's'.repeat(4000);
+    for (let i = 0; i < 2000 && hub.clientCount > 0; i++) {
+      hub.broadcast({ type: 'status', pad });
+      if (i % 50 === 0) await new Promise((r) => setTimeout(r, 1));
+    }
+    expect(hub.clientCount).toBe(0);
+    expect(logs.some((l) => l.includes('not reading'))).toBe(true);
+    (stuck.ws as unknown as { _socket: { resume(): void } })._socket.resume();
+    await closed;
+  });
+
+  it('terminates clients that do not answer pings', async () => {
+    await setup({ heartbeatMs: 50 });
+    const c = await connect();
+    // Stop the client's automatic pong by pausing its socket.
+    (c.ws as unknown as { _socket: { pause(): void } })._socket.pause();
+    const t0 = Date.now();
+    while (hub.clientCount > 0 && Date.now() - t0 < 2000) await new Promise((r) => setTimeout(r, 20));
+    expect(hub.clientCount).toBe(0);
+    c.ws.terminate();
+  });
+});

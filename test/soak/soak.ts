@@ -1,0 +1,155 @@
+/**
+ * `npm run soak -- --minutes N`: a bridge (own process) reading a socat pty fed at 1 kHz, with
+ * faults injected — the port killed and restored, garbage bursts, client churn and one stuck
+ * client. Prints frames sent / decoded / lost / corrupt, reconnect times and the bridge's memory.
+ */
+import { spawn, type ChildProcess } from 'node:child_process';
+import { promises as fsp } from 'node:fs';
+import { randomBytes } from 'node:crypto';
+import { WebSocket } from 'ws';
+import { openSocatPair } from '../bench/socat-pair.js';
+import { infoBytes, sampleBytes } from '../bench/device-frames.js';
+
+const arg = process.argv.indexOf('--minutes');
+const minutes = arg > 0 ? Number(process.argv[arg + 1]) : 1;
+if (!(minutes > 0 && minutes <= 24 * 60)) {
+  process.stderr.write('usage: npm run soak -- --minutes N (0 < N ≤ 1440)\n');
+  process.exit(2);
+}
+const line = (s: string): void => void process.stdout.write(s + '\n');
+const sleep = (ms: number): Promise<void> => new Promise((r) => setTimeout(r, ms));
+
+interface Mem {
+  rss: number;
+  counters: Record<string, number>;
+  reconnects: number;
+  clients: number;
+}
+
+const pair = await openSocatPair('soak');
+const child: ChildProcess = spawn(process.execPath, ['--expose-gc', '--import', 'tsx', 'test/bench/bridge-child.ts', 'serial', pair.a], { stdio: ['pipe', 'pipe', 'inherit'] });
+let out = '';
+const memWaiters: Array<(m: Mem) => void> = [];
+child.stdout!.setEncoding('utf8');
+child.stdout!.on('data', (d: string) => {
+  out += d;
+  let nl: number;
+  while ((nl = out.indexOf('\n')) >= 0) {
+    const l = out.slice(0, nl);
+    out = out.slice(nl + 1);
+    const mm = /^MEM (\d+) (\{.*\}) (\d+) (\d+)$/.exec(l);
+    if (mm) memWaiters.shift()?.({ rss: Number(mm[1]), counters: JSON.parse(mm[2]), reconnects: Number(mm[3]), clients: Number(mm[4]) });
+    const u = /^URL (\S+)/.exec(l);
+    if (u) urlResolve(u[1]);
+  }
+});
+let urlResolve: (u: string) => void = () => undefined;
+const url = await new Promise<string>((res) => (urlResolve = res));
+const wsUrl = url.replace(/^http/, 'ws') + 'ws';
+const origin = url.replace(/\/$/, '');
+const mem = (): Promise<Mem> =>
+  new Promise((res) => {
+    memWaiters.push(res);
+    child.stdin!.write('mem\n');
+  });
+
+function connect(): Promise<WebSocket> {
+  const ws = new WebSocket(wsUrl, { origin });
+  return new Promise((res, rej) => {
+    ws.once('open', () => res(ws));
+    ws.once('error', rej);
+  });
+}
+
+// Watcher: source state changes give the reconnect times.
+const watcher = await connect();
+let killedAt = 0;
+const reconnectMs: number[] = [];
+let lastState = '';
+watcher.on('message', (d) => {
+  const m = JSON.parse(String(d)) as { type: string; source?: { state: string } };
+  if (m.type !== 'status' || !m.source) return;
+  if (m.source.state === 'open' && lastState !== 'open' && killedAt > 0) {
+    reconnectMs.push(Date.now() - killedAt);
+    killedAt = 0;
+  }
+  lastState = m.source.state;
+});
+
+// The stuck client: connected, never reads.
+const stuck = await connect();
+(stuck as unknown as { _socket: { pause(): void } })._socket.pause();
+
+await sleep(500);
+const start = await mem();
+line(`soak: ${minutes} min at 1 kHz; bridge RSS at start ${(start.rss / 1e6).toFixed(1)} MB`);
+
+let sent = 0;
+let garbage = 0;
+let kills = 0;
+let churned = 0;
+let fh: fsp.FileHandle | null = await fsp.open(pair.b, 'w');
+await fh.write(infoBytes());
+const endAt = Date.now() + minutes * 60_000;
+let nextKill = Date.now() + 20_000;
+let nextGarbage = Date.now() + 3_000;
+let nextInfo = Date.now() + 1000;
+const t0 = process.hrtime.bigint();
+let i = 0;
+const churn = setInterval(() => {
+  void connect().then((ws) => {
+    churned++;
+    setTimeout(() => ws.terminate(), 200 + Math.random() * 800);
+  }, () => undefined);
+}, 250);
+
+while (Date.now() < endAt) {
+  const now = Date.now();
+  if (now >= nextKill && fh !== null) {
+    await fh.close().catch(() => undefined);
+    fh = null;
+    await pair.kill();
+    kills++;
+    await sleep(500 + Math.random() * 1000);
+    await pair.restart();
+    killedAt = Date.now();
+    fh = await fsp.open(pair.b, 'w');
+    await fh.write(infoBytes());
+    nextKill = Date.now() + 20_000;
+  }
+  if (now >= nextGarbage && fh !== null) {
+    const g = randomBytes(64 + Math.floor(Math.random() * 512));
+    await fh.write(g);
+    garbage += g.length;
+    nextGarbage = now + 3_000;
+  }
+  if (now >= nextInfo && fh !== null) {
+    await fh.write(infoBytes());
+    nextInfo = now + 1000;
+  }
+  const due = Number(process.hrtime.bigint() - t0) / 1e6;
+  // Time spent unplugged is skipped (seq jumps on), as a real device's samples are lost then.
+  if (i < due - 50) i = Math.floor(due);
+  while (i <= due && fh !== null) {
+    await fh.write(sampleBytes(i));
+    sent++;
+    i++;
+  }
+  await new Promise((r) => setImmediate(r));
+}
+clearInterval(churn);
+await sleep(500);
+const end = await mem();
+await fh?.close();
+watcher.close();
+stuck.terminate();
+await new Promise<void>((res) => {
+  child.once('exit', () => res());
+  child.kill('SIGTERM');
+});
+await pair.kill();
+const c = end.counters;
+line(`frames sent ${sent}, decoded ${c.samples}, lost (seq gaps, incl. samples skipped while unplugged) ${c.lost}, corrupt (crc ${c.crc_errors}, resyncs ${c.resyncs}, bad ${c.bad_frames}), resets ${c.resets}`);
+line(`faults: ${kills} port kills, ${garbage} garbage bytes, ${churned} client connects, 1 stuck client`);
+line(`reconnects ${end.reconnects}; reconnect times ms: ${reconnectMs.map((x) => x.toFixed(0)).join(', ') || 'none'}`);
+line(`bridge RSS: start ${(start.rss / 1e6).toFixed(1)} MB, end ${(end.rss / 1e6).toFixed(1)} MB; clients at end ${end.clients}`);
