@@ -1,0 +1,44 @@
+/**
+ * Makes docs/screenshot.png (1280×800) for the README: starts `serve --replay` on the bundled
+ * recording, opens the page in headless Chromium, waits until the head is moving and the plots
+ * are full, and saves the page. Usage: npx tsx scripts/screenshot.ts [out.png]
+ */
+import { join } from 'node:path';
+import { launchChromium } from '../test/web/chromium.js';
+import { REPO, replayDump, startBridgeProcess } from '../test/web/bridge-process.js';
+
+/** Replay position (s into the trial) that shows a turned head; trial 02 rests for 40 s. */
+const SHOW_AT_S = 75;
+const SPEED = 10;
+
+async function main(): Promise<void> {
+  const out = process.argv[2] ?? join(REPO, 'docs', 'screenshot.png');
+  const bridge = await startBridgeProcess(await replayDump(), 0, ['--speed', String(SPEED)]);
+  const browser = await launchChromium({ width: 1280, height: 800 });
+  try {
+    const { page } = browser;
+    await page.goto(bridge.url);
+    const deadline = Date.now() + 120_000;
+    // Fast-forward to the moving part, then back to 1× so the plots show ~10 s of real motion.
+    for (;;) {
+      const pos = (await page.evaluate('window.__imu && window.__imu.status && window.__imu.status.replay ? window.__imu.status.replay.position_s : 0')) as number;
+      if (pos >= SHOW_AT_S - 10) break;
+      if (Date.now() > deadline) throw new Error(`replay did not reach ${SHOW_AT_S - 10} s`);
+      await page.waitForTimeout(200);
+    }
+    await page.selectOption('#replay-speed', '1');
+    await page.check('#compare-checks input[value="madgwick"]');
+    await page.waitForTimeout(10_000);
+    await page.screenshot({ path: out });
+    if (browser.errors.length) throw new Error(`page errors:\n${browser.errors.join('\n')}`);
+    console.log(`wrote ${out}`);
+  } finally {
+    await browser.close();
+    await bridge.stop();
+  }
+}
+
+main().catch((err: unknown) => {
+  console.error(err instanceof Error ? err.message : err);
+  process.exitCode = 1;
+});

@@ -1,0 +1,278 @@
+/**
+ * The page in a real headless Chromium against the real bridge (`serve --replay`): it loads
+ * cleanly, WebGL draws, the head follows the stream with the documented frame mapping, controls
+ * change what the server does, and the page reconnects by itself after a server restart.
+ */
+import { describe, it, expect, beforeAll, afterAll } from 'vitest';
+import type { Page } from 'playwright-core';
+import { launchChromium, type BrowserSession } from './chromium.js';
+import { replayDump, startBridgeProcess, type BridgeProcess } from './bridge-process.js';
+import { enuQuatToThree, enuVecToThree } from '../../web/js/frame-mapping.js';
+import { quatRotate, type Quat } from '../../server/src/math/quat.js';
+
+/** Replay fast: trial 02 rests for its first 40 s; at 10× the head moves within seconds. */
+const SERVE_ARGS = ['--speed', '10', '--loop'];
+const STEP_TIMEOUT = 45_000;
+
+let browser: BrowserSession;
+let bridge: BridgeProcess;
+let dump: string;
+let page: Page;
+
+/** The page's test hook (web/js/main.js). */
+interface ImuHook {
+  lastMessage: { q: Quat; seq: number; filter: string; compare?: Record<string, Quat> };
+  appliedMessage: { q: Quat; seq: number };
+  appliedQuaternion: number[];
+  headAxes: () => { nose: number[]; leftEar: number[]; top: number[] };
+  camera: () => { position: number[]; target: number[]; head: number[] };
+  yawOffset: number[];
+  hello: { filter: string } | null;
+  status: {
+    replay: { paused: boolean } | null;
+    recording: { active: boolean; bytes: number };
+    calibration: { magCalPoints: number | null } | null;
+  } | null;
+  replies: { ok: boolean }[];
+  frames: number;
+  orientations: number;
+  connected: boolean;
+  opens: number;
+}
+declare global {
+  interface Window {
+    __imu: ImuHook;
+  }
+}
+
+/**
+ * Evaluates `f(window.__imu, arg)` in the page through the DevTools protocol (in-page eval, as
+ * `waitForFunction` does, is blocked by the page's CSP). `f` must not close over
+ * test variables: pass them as `arg` (JSON).
+ */
+async function hook<T, A = null>(f: (h: ImuHook, arg: A) => T, arg: A | null = null): Promise<T> {
+  return page.evaluate(`window.__imu && (${f.toString()})(window.__imu, ${JSON.stringify(arg)})`) as Promise<T>;
+}
+
+/** Polls `f` until it is true; fails with the predicate's text after `timeout` ms. */
+async function waitHook<A = null>(f: (h: ImuHook, arg: A) => boolean, arg: A | null = null, timeout = STEP_TIMEOUT): Promise<void> {
+  const end = Date.now() + timeout;
+  while (!(await hook(f, arg).catch(() => false))) {
+    if (Date.now() > end) throw new Error(`timed out after ${timeout} ms waiting for ${f.toString()}`);
+    await new Promise((r) => setTimeout(r, 100));
+  }
+}
+
+/** The 3D canvas's pixels (every 4th pixel, RGB) as a string, via a 2D copy. */
+async function canvasCapture(): Promise<string> {
+  return hook(() => {
+    const c = document.querySelector('#scene-host canvas') as HTMLCanvasElement;
+    const t = document.createElement('canvas');
+    t.width = c.width;
+    t.height = c.height;
+    const ctx = t.getContext('2d', { willReadFrequently: true }) as CanvasRenderingContext2D;
+    ctx.drawImage(c, 0, 0);
+    const d = ctx.getImageData(0, 0, t.width, t.height).data;
+    const parts: string[] = [];
+    for (let i = 0; i < d.length; i += 16) parts.push(String.fromCharCode(d[i], d[i + 1], d[i + 2]));
+    return parts.join('');
+  });
+}
+
+beforeAll(async () => {
+  dump = await replayDump();
+  bridge = await startBridgeProcess(dump, 0, SERVE_ARGS);
+  browser = await launchChromium();
+  page = browser.page;
+  await page.goto(bridge.url);
+  await waitHook((h) => h.connected && h.orientations > 20 && h.frames > 3 && h.appliedQuaternion !== null);
+}, 90_000);
+
+afterAll(async () => {
+  await browser?.close();
+  await bridge?.stop();
+});
+
+describe('page against serve --replay', () => {
+  it('loads without console errors and WebGL draws the scene', async () => {
+    const stats = await page.evaluate(() => {
+      const c = document.querySelector('#scene-host canvas') as HTMLCanvasElement;
+      const t = document.createElement('canvas');
+      t.width = c.width;
+      t.height = c.height;
+      const ctx = t.getContext('2d') as CanvasRenderingContext2D;
+      ctx.drawImage(c, 0, 0);
+      const d = ctx.getImageData(0, 0, t.width, t.height).data;
+      const colours = new Set<number>();
+      let opaque = 0;
+      for (let i = 0; i < d.length; i += 16) {
+        if (d[i + 3] > 0) opaque++;
+        colours.add((d[i] << 16) | (d[i + 1] << 8) | d[i + 2]);
+      }
+      return { opaque, colours: colours.size, webgl2: !!c.getContext('webgl2'), w: c.width, h: c.height };
+    });
+    expect(stats.w).toBeGreaterThan(300);
+    expect(stats.webgl2).toBe(true);
+    // The head, grid and labels: many drawn pixels in many colours (a blank canvas has 1).
+    expect(stats.opaque).toBeGreaterThan(1000);
+    expect(stats.colours).toBeGreaterThan(50);
+    expect(browser.errors).toEqual([]);
+  });
+
+  it('hello and status fill the instruments (source, rate, filters)', async () => {
+    await waitHook((h) => h.status !== null && h.hello !== null);
+    expect(await page.textContent('#st-source .v')).toContain('replay');
+    await waitHook(() => /Hz/.test(document.querySelector('#st-rate .v')?.textContent ?? ''));
+    const options = await page.$$eval('#filter-select option', (os) => os.map((o) => (o as HTMLOptionElement).value));
+    expect(options).toContain('vqf');
+    expect(options).toContain('madgwick');
+    expect(await page.inputValue('#filter-select')).toBe(await hook((h) => h.hello?.filter));
+  });
+
+  it('the head shows the newest orientation through the documented mapping', async () => {
+    // Read inside a frame callback queued after the page's own: the frame just drew the head.
+    const snap = await hook(
+      (h) =>
+        new Promise<{ q: Quat; applied: number[]; axes: ReturnType<ImuHook['headAxes']>; newest: boolean }>((res) =>
+          requestAnimationFrame(() =>
+            res({ q: h.appliedMessage.q, applied: h.appliedQuaternion, axes: h.headAxes(), newest: h.appliedMessage === h.lastMessage }),
+          ),
+        ),
+    );
+    const expected = enuQuatToThree(snap.q);
+    for (let i = 0; i < 4; i++) expect(snap.applied[i]).toBeCloseTo(expected[i], 9);
+    // What three.js draws: nose = sensor +x, left ear = sensor +y, top = sensor +z, mapped to (E, Up, −N).
+    const want = {
+      nose: enuVecToThree(quatRotate(snap.q, [1, 0, 0])),
+      leftEar: enuVecToThree(quatRotate(snap.q, [0, 1, 0])),
+      top: enuVecToThree(quatRotate(snap.q, [0, 0, 1])),
+    };
+    for (const k of ['nose', 'leftEar', 'top'] as const) for (let i = 0; i < 3; i++) expect(snap.axes[k][i]).toBeCloseTo(want[k][i], 6);
+    // Newest wins, no queue: the frame drew the last message received before it.
+    expect(snap.newest).toBe(true);
+  });
+
+  it('the head moves with the stream: two screenshots a second apart differ', async () => {
+    // Wait for motion (the trial rests first), seen as a changing applied quaternion.
+    const q0 = await hook((h) => h.appliedQuaternion);
+    await waitHook((h, q) => {
+      const a = h.appliedQuaternion;
+      return Math.abs(a[0] * q[0] + a[1] * q[1] + a[2] * q[2] + a[3] * q[3]) < Math.cos(0.05 / 2);
+    }, q0);
+    // Captures of the WebGL canvas itself (page screenshots take seconds under SwiftShader).
+    const a = await canvasCapture();
+    await page.waitForTimeout(1000);
+    const b = await canvasCapture();
+    expect(a.length).toBeGreaterThan(1000);
+    expect(a).not.toBe(b);
+  });
+
+  it('set_filter from the selector: later orientation messages carry the new filter', async () => {
+    const before = await hook((h) => h.lastMessage.filter);
+    const next = before === 'madgwick' ? 'mahony' : 'madgwick';
+    await page.selectOption('#filter-select', next);
+    await waitHook((h, n) => h.lastMessage.filter === n, next);
+    await waitHook((h) => h.replies.some((r) => r.ok === true));
+    await waitHook((_h, n) => document.querySelector('#ro-filter')?.textContent?.startsWith(n) === true, next);
+  });
+
+  it('replay pause stops the sequence numbers; resume starts them again', async () => {
+    await page.click('#btn-replay-pause');
+    await waitHook((h) => h.status?.replay?.paused === true);
+    const s1 = await hook((h) => h.lastMessage.seq);
+    await page.waitForTimeout(800);
+    expect(await hook((h) => h.lastMessage.seq)).toBe(s1);
+    expect(await page.textContent('#btn-replay-pause')).toContain('Resume');
+    await page.click('#btn-replay-pause');
+    await waitHook((h, s) => h.lastMessage.seq !== s, s1);
+    expect(await page.textContent('#btn-replay-pause')).toContain('Pause');
+  });
+
+  it('Recenter turns the head about Up until its nose faces the camera; Reset view undoes it', async () => {
+    await page.click('#btn-replay-pause');
+    await waitHook((h) => h.status?.replay?.paused === true);
+    try {
+      await page.click('#btn-recenter');
+      await waitHook((h) => h.yawOffset[3] !== 1);
+      // Read after the next frame has drawn the head with the offset.
+      const { axes, cam, offset } = await hook(
+        (h) =>
+          new Promise<{ axes: ReturnType<ImuHook['headAxes']>; cam: ReturnType<ImuHook['camera']>; offset: number[] }>((res) =>
+            requestAnimationFrame(() => res({ axes: h.headAxes(), cam: h.camera(), offset: h.yawOffset })),
+          ),
+      );
+      // The offset is a pure yaw (about three's +y).
+      expect(offset[0]).toBe(0);
+      expect(offset[2]).toBe(0);
+      const toCam = [cam.position[0] - cam.head[0], cam.position[2] - cam.head[2]];
+      const nose = [axes.nose[0], axes.nose[2]];
+      const angle = Math.atan2(nose[0] * toCam[1] - nose[1] * toCam[0], nose[0] * toCam[0] + nose[1] * toCam[1]);
+      expect(Math.abs(angle)).toBeLessThan(0.01);
+      // Reset view brings back the true heading.
+      await page.click('#btn-reset-view');
+      await waitHook((h) => h.yawOffset[3] === 1);
+    } finally {
+      await page.click('#btn-replay-pause');
+      await waitHook((h) => h.status?.replay?.paused === false);
+    }
+  });
+
+  it('a comparison filter ticked in the panel runs on the server and gets its own head', async () => {
+    await page.check('#compare-checks input[value="mahony"]');
+    await waitHook((h) => Array.isArray(h.lastMessage.compare?.mahony));
+    await page.click('[data-view=compare]');
+    await waitHook(() => document.querySelector('.compare-label[data-filter="mahony"]') !== null);
+    // Its cell shows its own readout from the stream.
+    await waitHook(() => /yaw/.test(document.querySelector('.compare-label[data-filter="mahony"] .sub')?.textContent ?? ''));
+    await page.click('[data-view=head]');
+  });
+
+  it('recording: Record starts a dump on the server, Stop ends it and shows the file', async () => {
+    await page.click('#btn-record');
+    await waitHook((h) => h.status?.recording.active === true && h.status.recording.bytes > 0);
+    expect(await page.textContent('#st-rec .v')).toMatch(/^REC /);
+    await page.click('#btn-record');
+    await waitHook((h) => h.status?.recording.active === false);
+    expect(await page.textContent('#record-info')).toMatch(/\.dump/);
+    expect(await page.textContent('#btn-record')).toContain('Record');
+  });
+
+  it('magnetometer calibration: collects with a coverage map, then shows the fit or its error', async () => {
+    await page.click('#btn-magcal');
+    await waitHook((h) => (h.status?.calibration?.magCalPoints ?? 0) > 50);
+    expect(await page.textContent('#btn-magcal')).toContain('Stop');
+    await waitHook(() => /%/.test(document.querySelector('#magcal-coverage-v')?.textContent ?? ''));
+    await page.click('#btn-magcal');
+    await waitHook(() => (document.querySelector('#magcal-fit')?.textContent ?? '') !== '');
+    const fit = await page.textContent('#magcal-fit');
+    // A slow-rotation trial may not cover enough directions: then the server's error is shown.
+    expect(fit).toMatch(/residual .* µT rms|IMU_ERR_CALIBRATION/);
+    expect(await page.textContent('#btn-magcal')).toBe('Start');
+  });
+
+  it('a rejected command shows its error in the log panel', async () => {
+    // tauAcc must be positive: the server answers IMU_ERR_BAD_OPTION naming it.
+    await page.selectOption('#filter-select', 'vqf');
+    await waitHook((h) => h.lastMessage.filter === 'vqf');
+    await page.locator('#filter-params summary').click();
+    await page.fill('#param-tauAcc', '-5');
+    await page.dispatchEvent('#param-tauAcc', 'change');
+    await waitHook(() => /tauAcc/.test(document.querySelector('#log .error')?.textContent ?? ''));
+    expect(await page.getAttribute('#param-tauAcc', 'class')).toContain('err');
+  });
+
+  it('reconnects by itself after the server restarts on the same port', { timeout: 90_000 }, async () => {
+    const port = bridge.port;
+    const opens = await hook((h) => h.opens);
+    await bridge.stop();
+    await waitHook((h) => h.connected === false);
+    expect(await page.textContent('#st-conn .v')).toMatch(/offline|reconnecting/);
+    bridge = await startBridgeProcess(dump, port, SERVE_ARGS);
+    // At least one new open (an attempt during the server's start-up may be refused first).
+    await waitHook((h, o) => h.connected && h.opens > o, opens);
+    const n = await hook((h) => h.orientations);
+    await waitHook((h, k) => h.orientations > k + 10, n);
+    expect(await page.textContent('#st-conn .v')).toBe('connected');
+    expect(browser.errors.filter((e) => !/WebSocket|ERR_CONNECTION_REFUSED/.test(e))).toEqual([]);
+  });
+});

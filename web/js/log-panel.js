@@ -1,0 +1,26 @@
+/** The log panel: server `log` messages, command errors and connection events, newest first. */
+
+const MAX_ENTRIES = 200;
+
+export class LogPanel {
+  /** @param {HTMLOListElement} list */
+  constructor(list) {
+    this.list = list;
+  }
+
+  /**
+   * @param {'info' | 'warn' | 'error'} level
+   * @param {string} message
+   * @param {string} [code] error code, shown in front of the message
+   */
+  add(level, message, code) {
+    const li = document.createElement('li');
+    li.className = level;
+    const t = document.createElement('span');
+    t.className = 't';
+    t.textContent = new Date().toLocaleTimeString([], { hour12: false });
+    li.append(t, code ? `${code}: ${message}` : message);
+    this.list.prepend(li);
+    while (this.list.childElementCount > MAX_ENTRIES) this.list.lastElementChild?.remove();
+  }
+}

@@ -1,0 +1,297 @@
+/**
+ * The page: a head that follows the bridge's orientation stream, with instruments and controls.
+ * Structure as in the three.js examples: init(), onWindowResize(), animate() via
+ * renderer.setAnimationLoop. Messages only store the newest state; all drawing happens in
+ * animate() at display rate (no queue), plots redraw on the server's 10 Hz `plot` batches.
+ */
+import * as THREE from 'three';
+import { OrbitControls } from 'three/addons/controls/OrbitControls.js';
+import { createHead } from './head-model.js';
+import { addLights, createWorld } from './world.js';
+import { MODEL_AXES, enuQuatToThree, multiplyXyzw, recenterYawOffset } from './frame-mapping.js';
+import { BridgeSocket, bridgeUrl } from './ws-client.js';
+import { StatusBar } from './status-bar.js';
+import { LogPanel } from './log-panel.js';
+import { Readouts } from './readouts.js';
+import { SensorPlots } from './plots.js';
+import { Controls } from './controls.js';
+import { CompareView } from './compare-view.js';
+import { FlatlandView } from './flatland-view.js';
+
+const HEAD_POS = new THREE.Vector3(0, 1.05, 0);
+const CAMERA_START = new THREE.Vector3(2.5, 2.1, 3.1);
+/** Orbit target, a little below the head so the floor axes stay in view. */
+const TARGET = new THREE.Vector3(0, 0.85, 0);
+/** Readouts and labels refresh period, ms (text changes faster than this are unreadable). */
+const TEXT_PERIOD_MS = 100;
+
+/** @type {THREE.WebGLRenderer} */ let renderer;
+/** @type {THREE.Scene} */ let scene;
+/** @type {THREE.PerspectiveCamera} */ let camera;
+/** @type {OrbitControls} */ let orbit;
+/** @type {THREE.Group} */ let head;
+/** @type {THREE.Group} */ let ghost;
+/** @type {BridgeSocket} */ let socket;
+/** @type {StatusBar} */ let statusBar;
+/** @type {LogPanel} */ let log;
+/** @type {Readouts} */ let readouts;
+/** @type {SensorPlots} */ let plots;
+/** @type {Controls} */ let controls;
+/** @type {CompareView} */ let compareView;
+/** @type {FlatlandView} */ let flatland;
+/** @type {HTMLElement} */ let host;
+
+/** 'head' | 'compare' | 'flatland' */
+let view = 'head';
+/** Newest orientation message and whether it has been drawn. */
+/** @type {any} */ let latest = null;
+let latestDrawn = true;
+/** Recenter offset, [x, y, z, w] about world Up. */
+let yawOffset = [0, 0, 0, 1];
+let lastTextMs = 0;
+let fpsFrames = 0;
+let fpsSince = 0;
+const qScratch = [0, 0, 0, 1];
+
+/** Test hook (test/web/*.test.ts reads it; cheap to keep). */
+const hook = {
+  /** @type {any} */ lastMessage: null,
+  /** @type {any} */ hello: null,
+  /** @type {any} */ status: null,
+  /** [x, y, z, w] last set on the head. */
+  appliedQuaternion: /** @type {number[] | null} */ (null),
+  /** The orientation message whose q is on the head now. */
+  /** @type {any} */ appliedMessage: null,
+  /**
+   * World directions (three.js) of the head's nose, left ear and top, read back from the scene
+   * graph, so tests check what three.js actually draws.
+   */
+  headAxes: () => ({
+    nose: new THREE.Vector3(...MODEL_AXES.nose).applyQuaternion(head.quaternion).toArray(),
+    leftEar: new THREE.Vector3(...MODEL_AXES.leftEar).applyQuaternion(head.quaternion).toArray(),
+    top: new THREE.Vector3(...MODEL_AXES.top).applyQuaternion(head.quaternion).toArray(),
+  }),
+  /** Camera position and orbit target, three.js world. */
+  camera: () => ({ position: camera.position.toArray(), target: orbit.target.toArray(), head: HEAD_POS.toArray() }),
+  /** [x, y, z, w] recenter offset in use. */
+  yawOffset,
+  frames: 0,
+  /** Frames per second over the last second. */
+  fps: 0,
+  messages: 0,
+  orientations: 0,
+  plots: 0,
+  connected: false,
+  opens: 0,
+  view,
+  /** @type {any[]} */ replies: [],
+};
+/** @type {any} */ (window).__imu = hook;
+
+init();
+
+function init() {
+  host = /** @type {HTMLElement} */ (document.getElementById('scene-host'));
+
+  renderer = new THREE.WebGLRenderer({ antialias: true, preserveDrawingBuffer: true });
+  renderer.setPixelRatio(Math.min(window.devicePixelRatio, 2));
+  renderer.setSize(host.clientWidth, host.clientHeight);
+  renderer.shadowMap.enabled = true;
+  renderer.setClearColor(0x000000, 0);
+  host.appendChild(renderer.domElement);
+
+  scene = new THREE.Scene();
+  scene.fog = new THREE.Fog(0x0d1014, 6, 14);
+  addLights(scene);
+  scene.add(createWorld());
+  head = createHead();
+  head.position.copy(HEAD_POS);
+  scene.add(head);
+  ghost = createHead({ ghost: true });
+  ghost.position.copy(HEAD_POS);
+  ghost.visible = false;
+  scene.add(ghost);
+
+  camera = new THREE.PerspectiveCamera(42, host.clientWidth / host.clientHeight, 0.05, 60);
+  orbit = new OrbitControls(camera, renderer.domElement);
+  orbit.enableDamping = true;
+  orbit.minDistance = 1.2;
+  orbit.maxDistance = 10;
+  resetView();
+
+  statusBar = new StatusBar();
+  log = new LogPanel(/** @type {HTMLOListElement} */ (document.getElementById('log')));
+  readouts = new Readouts();
+  plots = new SensorPlots();
+  compareView = new CompareView(/** @type {HTMLElement} */ (document.getElementById('compare-labels')));
+  flatland = new FlatlandView(
+    /** @type {HTMLCanvasElement} */ (document.getElementById('flat-dial')),
+    /** @type {HTMLElement} */ (document.getElementById('flat-plot')),
+    /** @type {HTMLElement} */ (document.getElementById('flat-legend')),
+  );
+
+  socket = new BridgeSocket(bridgeUrl(), { onMessage, onState });
+  controls = new Controls(socket, log);
+
+  document.getElementById('btn-recenter')?.addEventListener('click', recenter);
+  document.getElementById('btn-reset-view')?.addEventListener('click', resetView);
+  for (const tab of document.querySelectorAll('#view-tabs .tab')) {
+    tab.addEventListener('click', () => setView(/** @type {HTMLElement} */ (tab).dataset.view ?? 'head'));
+  }
+  window.addEventListener('resize', onWindowResize);
+  new ResizeObserver(onWindowResize).observe(host);
+
+  socket.connect();
+  renderer.setAnimationLoop(animate);
+}
+
+function onWindowResize() {
+  const w = host.clientWidth;
+  const h = host.clientHeight;
+  if (w === 0 || h === 0) return;
+  camera.aspect = w / h;
+  camera.updateProjectionMatrix();
+  renderer.setSize(w, h);
+}
+
+/** Camera back to its start and the recenter offset dropped: the true ENU heading again. */
+function resetView() {
+  camera.position.copy(CAMERA_START);
+  orbit.target.copy(TARGET);
+  orbit.update();
+  yawOffset = [0, 0, 0, 1];
+  hook.yawOffset = yawOffset;
+  latestDrawn = false;
+}
+
+/** Turns the head about Up so that its nose faces the camera ("Recenter"). */
+function recenter() {
+  if (!latest) return;
+  const raw = enuQuatToThree(latest.q);
+  const toViewer = new THREE.Vector3().subVectors(camera.position, HEAD_POS);
+  yawOffset = recenterYawOffset(raw, toViewer.toArray());
+  hook.yawOffset = yawOffset;
+  latestDrawn = false;
+  log.add('info', 'recentered: yaw offset applied');
+}
+
+/** @param {string} next */
+function setView(next) {
+  view = next;
+  hook.view = next;
+  for (const tab of document.querySelectorAll('#view-tabs .tab')) {
+    tab.classList.toggle('active', /** @type {HTMLElement} */ (tab).dataset.view === next);
+  }
+  /** @type {HTMLElement} */ (document.getElementById('flatland')).hidden = next !== 'flatland';
+  /** @type {HTMLElement} */ (document.querySelector('.view-buttons')).hidden = next === 'flatland';
+  // Compare cells carry their own readouts; flatland has its legend.
+  /** @type {HTMLElement} */ (document.getElementById('readouts')).hidden = next !== 'head';
+  if (next !== 'compare') compareView.clearLabels();
+  latestDrawn = false;
+}
+
+/**
+ * @param {'connecting' | 'open' | 'closed'} state
+ * @param {{ attempt: number, delayMs?: number }} info
+ */
+function onState(state, info) {
+  hook.connected = state === 'open';
+  hook.opens = socket.opens;
+  statusBar.setConnection(state, info);
+  const overlay = /** @type {HTMLElement} */ (document.getElementById('overlay-msg'));
+  if (state === 'open') {
+    overlay.textContent = 'Connected, waiting for samples…';
+    overlay.hidden = latest !== null;
+    if (socket.opens > 1) log.add('info', 'reconnected to the bridge');
+  } else if (state === 'closed') {
+    overlay.hidden = false;
+    overlay.textContent = `Bridge offline, reconnecting in ${((info.delayMs ?? 0) / 1000).toFixed(1)} s…`;
+    if (info.attempt === 1) log.add('warn', 'connection to the bridge lost; reconnecting');
+  }
+}
+
+/** @param {any} msg */
+function onMessage(msg) {
+  hook.messages++;
+  switch (msg.type) {
+    case 'orientation':
+      if (!Array.isArray(msg.q) || msg.q.length !== 4) return;
+      latest = msg;
+      latestDrawn = false;
+      hook.lastMessage = msg;
+      hook.orientations++;
+      statusBar.noteOrientation(msg);
+      compareView.update(msg);
+      flatland.update(msg);
+      break;
+    case 'plot':
+      hook.plots++;
+      plots.push(msg);
+      controls.notePlot(msg);
+      flatland.flush();
+      break;
+    case 'status':
+      hook.status = msg;
+      statusBar.update(msg);
+      controls.setStatus(msg);
+      break;
+    case 'hello':
+      hook.hello = msg;
+      controls.setHello(msg);
+      log.add('info', `connected to ${typeof msg.server === 'string' ? msg.server : (msg.server?.name ?? 'bridge')} ${msg.server?.version ?? ''} · source ${msg.source?.kind ?? '?'} ${msg.source?.name ?? ''}`);
+      break;
+    case 'reply':
+      hook.replies.push(msg);
+      if (hook.replies.length > 50) hook.replies.shift();
+      break;
+    case 'log':
+      log.add(msg.level === 'error' || msg.level === 'warn' ? msg.level : 'info', String(msg.message ?? ''), msg.code);
+      break;
+    default:
+      break;
+  }
+}
+
+/** Sets the head (and the prediction ghost) from the newest message. */
+function applyOrientation() {
+  enuQuatToThree(latest.q, qScratch);
+  const q = multiplyXyzw(yawOffset, qScratch);
+  head.quaternion.set(q[0], q[1], q[2], q[3]);
+  hook.appliedQuaternion = q;
+  hook.appliedMessage = latest;
+  if (Array.isArray(latest.q_pred) && latest.q_pred.length === 4) {
+    const p = multiplyXyzw(yawOffset, enuQuatToThree(latest.q_pred));
+    ghost.quaternion.set(p[0], p[1], p[2], p[3]);
+    ghost.visible = true;
+  } else ghost.visible = false;
+}
+
+function animate() {
+  orbit.update();
+  const now = performance.now();
+  const textDue = now - lastTextMs >= TEXT_PERIOD_MS;
+  if (latest && !latestDrawn) {
+    applyOrientation();
+    latestDrawn = true;
+    const overlay = /** @type {HTMLElement} */ (document.getElementById('overlay-msg'));
+    if (!overlay.hidden && hook.connected) overlay.hidden = true;
+  }
+  if (textDue) {
+    lastTextMs = now;
+    if (latest) readouts.update(latest);
+    statusBar.renderLatency();
+  }
+  if (view === 'compare') {
+    compareView.render(renderer, camera, orbit.target, yawOffset, textDue);
+  } else {
+    renderer.render(scene, camera);
+    if (view === 'flatland') flatland.drawDial();
+  }
+  hook.frames++;
+  fpsFrames++;
+  if (now - fpsSince >= 1000) {
+    hook.fps = (fpsFrames * 1000) / (now - fpsSince);
+    fpsFrames = 0;
+    fpsSince = now;
+  }
+}

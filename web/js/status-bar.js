@@ -1,0 +1,92 @@
+/** The status bar: source, connection, rate, lost/corrupt frames, latency, recording. */
+
+const SOURCE_LABEL = { serial: 'device', replay: 'replay', simulate: 'simulated' };
+/** Smoothing of the latency readout (per message; ~0.5 s at 200 Hz). */
+const LATENCY_EMA = 0.02;
+
+/**
+ * @param {string} id
+ * @returns {{ el: HTMLElement, v: HTMLElement }}
+ */
+function chip(id) {
+  const el = /** @type {HTMLElement} */ (document.getElementById(id));
+  return { el, v: /** @type {HTMLElement} */ (el.querySelector('.v')) };
+}
+
+/**
+ * @param {{ el: HTMLElement, v: HTMLElement }} c
+ * @param {string} text
+ * @param {'' | 'ok' | 'warn' | 'err' | 'rec'} [tone]
+ */
+function set(c, text, tone = '') {
+  if (c.v.textContent !== text) c.v.textContent = text;
+  const cls = `chip${tone ? ' ' + tone : ''}`;
+  if (c.el.className !== cls) c.el.className = cls;
+}
+
+/** Formats a byte count. */
+export function formatBytes(n) {
+  if (n < 1024) return `${n} B`;
+  if (n < 1024 * 1024) return `${(n / 1024).toFixed(1)} kB`;
+  return `${(n / 1024 / 1024).toFixed(1)} MB`;
+}
+
+export class StatusBar {
+  constructor() {
+    this.conn = chip('st-conn');
+    this.source = chip('st-source');
+    this.rate = chip('st-rate');
+    this.lost = chip('st-lost');
+    this.corrupt = chip('st-corrupt');
+    this.latency = chip('st-latency');
+    this.rec = chip('st-rec');
+    /** Smoothed device-to-page latency, ms (NaN until the first sample). */
+    this.latencyMs = NaN;
+  }
+
+  /**
+   * @param {'connecting' | 'open' | 'closed'} state
+   * @param {{ attempt: number, delayMs?: number }} info
+   */
+  setConnection(state, info) {
+    if (state === 'open') set(this.conn, 'connected', 'ok');
+    else if (state === 'connecting') set(this.conn, info.attempt > 0 ? `reconnecting (${info.attempt})` : 'connecting', 'warn');
+    else set(this.conn, `offline, retry in ${((info.delayMs ?? 0) / 1000).toFixed(1)} s`, 'err');
+  }
+
+  /**
+   * Latency of one orientation message: server decode time to now (same machine clock).
+   * @param {{ t_host_ms?: number }} msg
+   */
+  noteOrientation(msg) {
+    if (typeof msg.t_host_ms !== 'number') return;
+    const l = Date.now() - msg.t_host_ms;
+    this.latencyMs = Number.isFinite(this.latencyMs) ? this.latencyMs + LATENCY_EMA * (l - this.latencyMs) : l;
+  }
+
+  /** Refreshes the latency chip (called a few times a second, not per message). */
+  renderLatency() {
+    if (!Number.isFinite(this.latencyMs)) return;
+    const ms = this.latencyMs;
+    set(this.latency, `${ms.toFixed(ms < 10 ? 1 : 0)} ms`, ms > 50 ? 'warn' : '');
+  }
+
+  /** @param {any} st a `status` message */
+  update(st) {
+    const src = st.source ?? {};
+    const kind = SOURCE_LABEL[src.kind] ?? src.kind ?? '?';
+    const srcTone = src.state === 'open' ? '' : src.state === 'error' ? 'err' : 'warn';
+    const srcState = src.state && src.state !== 'open' ? ` · ${src.state}` : '';
+    set(this.source, `${kind}${src.name ? ' ' + src.name : ''}${srcState}`, srcTone);
+    this.source.el.title = src.error ? `${src.error.code}: ${src.error.message}` : 'Where the samples come from';
+    set(this.rate, typeof st.rate_hz === 'number' ? `${st.rate_hz.toFixed(0)} Hz` : '—');
+    const c = st.counters ?? {};
+    set(this.lost, String(c.lost ?? 0), c.lost > 0 ? 'warn' : '');
+    const corrupt = (c.crc_errors ?? 0) + (c.bad_frames ?? 0);
+    set(this.corrupt, String(corrupt), corrupt > 0 ? 'warn' : '');
+    const r = st.recording;
+    if (r && r.error) set(this.rec, `recording error: ${r.error.message ?? r.error.code}`, 'err');
+    else if (r && r.active) set(this.rec, `REC ${formatBytes(r.bytes ?? 0)}`, 'rec');
+    else set(this.rec, 'not recording');
+  }
+}
