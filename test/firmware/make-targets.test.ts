@@ -4,13 +4,13 @@ import { execFileSync } from 'node:child_process';
 import { describe, expect, it } from 'vitest';
 
 function make(target: string): string {
-  return execFileSync('make', ['-C', 'firmware', target], { encoding: 'utf8', stdio: ['ignore', 'pipe', 'pipe'] });
+  return execFileSync('make', ['--no-print-directory', '-C', 'firmware', target], { encoding: 'utf8', stdio: ['ignore', 'pipe', 'pipe'] });
 }
 
 describe('firmware', () => {
   it('host unit tests pass (g++, fake register map)', () => {
     const out = make('test');
-    const summary = out.trim().split('\n').pop() ?? '';
+    const summary = out.split('\n').find((l) => /^\d+ passed, \d+ failed$/.test(l)) ?? out;
     expect(summary).toMatch(/^\d+ passed, 0 failed$/);
     expect(Number(summary.split(' ')[0])).toBeGreaterThan(10);
   }, 120_000);
