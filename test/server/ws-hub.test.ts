@@ -122,7 +122,8 @@ describe('WsHub', () => {
   });
 
   it('rate-limits a flooding client with IMU_ERR_RATE_LIMITED', async () => {
-    await setup({ commandsPerS: 50, commandBurst: 50 });
+    // A slow refill keeps the count independent of how long 80 sends take on a loaded machine.
+    await setup({ commandsPerS: 1, commandBurst: 50 });
     const c = await connect();
     for (let i = 0; i < 80; i++) c.ws.send(JSON.stringify({ type: 'cmd', id: i, cmd: 'get_status' }));
     await c.next(reply(49));
