@@ -11,7 +11,7 @@ import { readTrial } from '../../server/src/dataset/trial-reader.js';
 import { synthDump } from '../../server/src/dataset/synth-dump.js';
 import { createFilter, listFilters } from '../../server/src/fusion/filter-registry.js';
 import type { Vec3 } from '../../server/src/math/vec3.js';
-import { openSocatPair } from './socat-pair.js';
+import { openPtyPair } from '../helpers/pty.js';
 import { infoBytes, sampleBytes } from './device-frames.js';
 
 const TRIAL = 'data/broad/21_undisturbed_fast_combined.csv.gz';
@@ -97,7 +97,7 @@ function pct(sorted: number[], p: number): number {
 }
 
 async function benchLatency(seconds = 5): Promise<void> {
-  const pair = await openSocatPair('bench');
+  const pair = await openPtyPair();
   const { child, url } = await startChild(['serial', pair.a]);
   const fh = await fsp.open(pair.b, 'w');
   await fh.write(infoBytes());

@@ -47,19 +47,43 @@ describe('CalibrationStage', () => {
   it('fits the magnetometer from collected points and refuses a stop without start', () => {
     const c = new CalibrationStage(null, () => undefined, false);
     expect(() => c.magCalStop()).toThrow(expect.objectContaining({ code: 'IMU_ERR_CALIBRATION' }));
+    expect(c.status().magCalCoverage).toBeNull();
     c.magCalStart();
+    expect(c.status()).toMatchObject({ magCalPoints: 0, magCalCoverage: 0 });
     const off: [number, number, number] = [10, -5, 3];
+    const seen: number[] = [];
     for (let i = 0; i < 2000; i++) {
+      if (i % 100 === 0) seen.push(c.status().magCalCoverage!);
       const u = (i * 0.618034) % 1, v = (i * 0.41421) % 1;
       const th = 2 * Math.PI * u, ph = Math.acos(2 * v - 1);
       c.apply(sample(false, [off[0] + 45 * Math.sin(ph) * Math.cos(th), off[1] + 45 * Math.sin(ph) * Math.sin(th), off[2] + 45 * Math.cos(ph)]));
     }
     expect(c.status().magCalPoints).toBe(2000);
+    const live = c.status().magCalCoverage!;
+    // Coverage grows while collecting and ends where the fit's own measure ends.
+    for (let i = 1; i < seen.length; i++) expect(seen[i]).toBeGreaterThanOrEqual(seen[i - 1] - 0.02);
+    expect(seen[0]).toBe(0);
     const r = c.magCalStop();
+    expect(live).toBe(r.coverage);
+    expect(live).toBeGreaterThan(0.9);
+    expect(c.status().magCalCoverage).toBeNull();
     expect(r.offset[0]).toBeCloseTo(10, 3);
     expect(r.fieldStrength).toBeCloseTo(45, 2);
     expect(r.stored).toBe(false);
     const out = c.apply(sample(false, [off[0] + 45, off[1], off[2]]));
     expect(out.mag![0]).toBeCloseTo(45, 3);
+  });
+
+  it('reports low live coverage while the points reach only one side', () => {
+    const c = new CalibrationStage(null, () => undefined, false);
+    c.magCalStart();
+    // A small cap around +x: too little of the sphere for a fit, coverage small but known.
+    for (let i = 0; i < 400; i++) {
+      const a = (i * 0.618034) % 1, b = (i * 0.41421) % 1;
+      c.apply(sample(false, [45, 12 * (a - 0.5), 12 * (b - 0.5)]));
+    }
+    const cov = c.status().magCalCoverage!;
+    expect(cov).toBeGreaterThanOrEqual(0);
+    expect(cov).toBeLessThan(0.15);
   });
 });

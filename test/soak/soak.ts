@@ -7,7 +7,7 @@ import { spawn, type ChildProcess } from 'node:child_process';
 import { promises as fsp } from 'node:fs';
 import { randomBytes } from 'node:crypto';
 import { WebSocket } from 'ws';
-import { openSocatPair } from '../bench/socat-pair.js';
+import { openPtyPair } from '../helpers/pty.js';
 import { infoBytes, sampleBytes } from '../bench/device-frames.js';
 
 const arg = process.argv.indexOf('--minutes');
@@ -26,7 +26,7 @@ interface Mem {
   clients: number;
 }
 
-const pair = await openSocatPair('soak');
+const pair = await openPtyPair();
 const child: ChildProcess = spawn(process.execPath, ['--expose-gc', '--import', 'tsx', 'test/bench/bridge-child.ts', 'serial', pair.a], { stdio: ['pipe', 'pipe', 'inherit'] });
 let out = '';
 const memWaiters: Array<(m: Mem) => void> = [];

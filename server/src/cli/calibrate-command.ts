@@ -1,4 +1,4 @@
-/** `imu-bridge calibrate mag DUMP`: hard/soft-iron ellipsoid fit from a recording, optionally stored for a device. */
+/** `imu-bridge calibrate mag|accel DUMP`: magnetometer ellipsoid / accelerometer six-position fits from a recording, optionally stored for a device. */
 import { readFileSync } from 'node:fs';
 import type { Command } from 'commander';
 import { ImuError } from '../errors.js';
@@ -7,6 +7,7 @@ import { fitEllipsoid, type EllipsoidFit } from '../calibration/ellipsoid-fit.js
 import { CalibrationStore } from '../calibration/calibration-store.js';
 import { IDENTITY_CALIBRATION, type DeviceCalibration } from '../calibration/calibration.js';
 import type { CliIo } from './cli-io.js';
+import { fitDumpAccelerometer } from './accel-dump-calibration.js';
 
 /** Fits the magnetometer samples of a dump (µT, sensor frame). */
 export function fitDumpMagnetometer(path: string): EllipsoidFit & { points: number } {
@@ -20,6 +21,16 @@ export function fitDumpMagnetometer(path: string): EllipsoidFit & { points: numb
   const pts = new Float64Array(3 * mags.length);
   mags.forEach((s, i) => pts.set(s.mag!, 3 * i));
   return { ...fitEllipsoid(pts), points: mags.length };
+}
+
+/** Loads the store (a corrupt file is reported and ignored) and saves `change` over the device's calibration. */
+function storeFor(io: CliIo, serial: string, configDir: string | undefined, change: (base: DeviceCalibration) => DeviceCalibration): void {
+  const store = new CalibrationStore(configDir !== undefined ? { dir: configDir } : {});
+  const loaded = store.load();
+  if (loaded.error) io.err(`warning: ${loaded.error.code}: ${loaded.error.message}`);
+  const base: DeviceCalibration = store.get(serial) ?? (JSON.parse(JSON.stringify(IDENTITY_CALIBRATION)) as DeviceCalibration);
+  store.save(serial, { ...change(base), updated: new Date().toISOString() });
+  io.out(`stored for device ${serial} in ${store.path}`);
 }
 
 /** Adds `calibrate` to `program`. */
@@ -47,17 +58,36 @@ export function registerCalibrateCommand(program: Command, io: CliIo): void {
         ].join('\n'),
       );
       if (o.serial === undefined) return;
-      const store = new CalibrationStore(o.configDir !== undefined ? { dir: o.configDir } : {});
-      const loaded = store.load();
-      if (loaded.error) io.err(`warning: ${loaded.error.code}: ${loaded.error.message}`);
-      const base: DeviceCalibration = store.get(o.serial) ?? (JSON.parse(JSON.stringify(IDENTITY_CALIBRATION)) as DeviceCalibration);
-      store.save(o.serial, {
+      storeFor(io, o.serial, o.configDir, (base) => ({
         ...base,
         magOffset: [...fit.offset],
         magSoftIron: fit.softIron.map((r) => [...r]),
-        updated: new Date().toISOString(),
         fitQuality: { ...base.fitQuality, magResidualRms: fit.residualRms, magCoverage: fit.coverage, magFieldStrength: fit.fieldStrength },
-      });
-      io.out(`stored for device ${o.serial} in ${store.path}`);
+      }));
+    });
+  cal
+    .command('accel')
+    .description('six-position accelerometer offset and scale from a dump (hold the board still with each of ±x, ±y, ±z up for a few seconds)')
+    .argument('<dump>', 'raw dump')
+    .option('--serial <sn>', 'store the result for the device with this USB serial number')
+    .option('--config-dir <dir>', 'calibration folder (default: $IMU_BRIDGE_CONFIG_DIR, $XDG_CONFIG_HOME/imu-bridge or ~/.config/imu-bridge)')
+    .action((dump: string, o: { serial?: string; configDir?: string }) => {
+      const fit = fitDumpAccelerometer(dump);
+      io.out(
+        [
+          `samples:         ${fit.samples}`,
+          `still windows:   ${['+x', '-x', '+y', '-y', '+z', '-z'].map((n, i) => `${n} ${fit.windows[i]}`).join(', ')}`,
+          `offset (m/s²):   ${fit.offset.map((x) => x.toFixed(4)).join(', ')}`,
+          `scale:           ${fit.scale.map((x) => x.toFixed(5)).join(', ')}`,
+          `residual (m/s²): ${fit.residualRms.toFixed(4)} RMS`,
+        ].join('\n'),
+      );
+      if (o.serial === undefined) return;
+      storeFor(io, o.serial, o.configDir, (base) => ({
+        ...base,
+        accOffset: [...fit.offset],
+        accScale: [...fit.scale],
+        fitQuality: { ...base.fitQuality, accResidualRms: fit.residualRms },
+      }));
     });
 }

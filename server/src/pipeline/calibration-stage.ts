@@ -9,7 +9,7 @@ import type { ImuSample } from '../sample.js';
 import { applyCalibration, IDENTITY_CALIBRATION, type DeviceCalibration } from '../calibration/calibration.js';
 import type { CalibrationStore } from '../calibration/calibration-store.js';
 import { StartupGyroBias } from '../calibration/gyro-bias.js';
-import { fitEllipsoid, type EllipsoidFit } from '../calibration/ellipsoid-fit.js';
+import { fitEllipsoid, MIN_ELLIPSOID_POINTS, type EllipsoidFit } from '../calibration/ellipsoid-fit.js';
 import type { LogLevel } from '../server/ws-hub.js';
 
 /** Largest number of magnetometer points kept for one fit (100 Hz × 200 s). */
@@ -26,6 +26,11 @@ export interface CalibrationStatus {
   startupBias: 'collecting' | 'moving' | 'done' | 'off';
   /** Magnetometer points collected while a mag calibration runs, else null. */
   magCalPoints: number | null;
+  /**
+   * While a mag calibration runs: fraction 0..1 of directions the points reach, the measure of
+   * `fitEllipsoid` (0 until a fit is possible), else null.
+   */
+  magCalCoverage: number | null;
   updated: string;
 }
 
@@ -50,6 +55,8 @@ export class CalibrationStage {
   private request: BiasRequest | null = null;
   private magPoints: Float64Array | null = null;
   private magCount = 0;
+  /** Live coverage and the point count it was computed for (a fit per status message would be wasted). */
+  private coverage = { count: -1, value: 0 };
   private readonly out: ImuSample = { seq: 0, tUs: 0, t: 0, dt: 0, gyr: [0, 0, 0], acc: [0, 0, 0], mag: null, flags: 0 };
 
   constructor(
@@ -97,6 +104,7 @@ export class CalibrationStage {
   magCalStart(): { collecting: true } {
     this.magPoints = new Float64Array(3 * MAX_MAG_POINTS);
     this.magCount = 0;
+    this.coverage = { count: -1, value: 0 };
     this.log('info', 'magnetometer calibration: rotate the device slowly through all directions');
     return { collecting: true };
   }
@@ -123,6 +131,7 @@ export class CalibrationStage {
       magSoftIron: this.cal.magSoftIron.map((r) => [...r]),
       startupBias: this.startup?.getStatus() ?? 'off',
       magCalPoints: this.magPoints !== null ? this.magCount : null,
+      magCalCoverage: this.magPoints !== null ? this.liveCoverage(this.magPoints) : null,
       updated: this.cal.updated,
     };
   }
@@ -134,6 +143,27 @@ export class CalibrationStage {
       this.request.reject(new ImuError('IMU_ERR_CALIBRATION', 'estimate_bias: the bridge stopped'));
       this.request = null;
     }
+  }
+
+  /**
+   * Coverage of the points so far. ellipsoid-fit.ts exports its direction binning only through
+   * fitEllipsoid, so this fits; a fit refused for low coverage still reports it, one refused for
+   * too few or degenerate points counts as 0.
+   */
+  private liveCoverage(pts: Float64Array): number {
+    if (this.coverage.count !== this.magCount) {
+      let value = 0;
+      if (this.magCount >= MIN_ELLIPSOID_POINTS) {
+        try {
+          value = fitEllipsoid(pts.subarray(0, 3 * this.magCount)).coverage;
+        } catch (err) {
+          const c = err instanceof ImuError ? err.details?.coverage : undefined;
+          value = typeof c === 'number' ? c : 0;
+        }
+      }
+      this.coverage = { count: this.magCount, value };
+    }
+    return this.coverage.value;
   }
 
   private feedStartup(s: ImuSample): void {

@@ -37,6 +37,8 @@ export interface SessionCounters extends DecoderCounters {
   text_bad_lines: number;
 }
 
+const FRAME_DELIMITER = new Uint8Array([0]);
+
 const LEVELS: Record<number, LogLevel> = { [LOG_WARNING]: 'warn', [LOG_ERROR]: 'error' };
 
 /** One device stream; feed it bytes with {@link push}. */
@@ -59,6 +61,15 @@ export class DeviceSession {
   push(chunk: Uint8Array): void {
     this.bytes += chunk.length;
     this.demux.push(chunk);
+  }
+
+  /**
+   * The port was (re)opened: bytes of a frame cut off by an unplug belong to no later frame. A
+   * delimiter ends that partial frame (dropped and counted once) so the first frame after the
+   * replug decodes; with nothing pending it is an empty frame, which the decoder ignores.
+   */
+  portOpened(): void {
+    if (this.demux.kind === 'binary') this.demux.push(FRAME_DELIMITER);
   }
 
   /** What the device speaks, null until recognised. */

@@ -87,6 +87,11 @@ export class FilterBank {
     return this.main.getParams();
   }
 
+  /** Params last set for filter `name` (running or not), undefined when never changed. */
+  paramsOf(name: string): object | undefined {
+    return this.params.get(name);
+  }
+
   /** Switches the main filter (fresh state, remembered params). */
   setMain(name: string): void {
     this.main = createFilter(name, this.params.get(name));

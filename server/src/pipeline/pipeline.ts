@@ -20,6 +20,7 @@ import { Recorder } from './recorder.js';
 import { asReplayControl } from './replay-control.js';
 import { buildStatus, type StatusMessage } from './status-message.js';
 import { CalibrationStage } from './calibration-stage.js';
+import { describeParams } from './filter-param-specs.js';
 import { DEVICE_FILTER_NAME, TextStreamView } from './text-stream-view.js';
 import type { TextRecord } from '../protocol/text-stream-parser.js';
 import type { CalibrationStore } from '../calibration/calibration-store.js';
@@ -168,7 +169,7 @@ export class Pipeline {
       type: 'hello',
       protocol: 1,
       server: this.opts.server,
-      filters: listFilters().map((f) => ({ name: f.name, label: f.label, usesMag: f.usesMag, params: f.defaultParams })),
+      filters: listFilters().map((f) => ({ name: f.name, label: f.label, usesMag: f.usesMag, params: describeParams(f.name, this.bank.paramsOf(f.name) ?? f.defaultParams) })),
       filter: this.bank.mainName,
       compare: this.bank.compareNames,
       source: { kind: s.kind, name: s.name },
@@ -328,6 +329,7 @@ export class Pipeline {
 
   private sourceStatus(s: SourceStatus): void {
     this.calibration.setDevice(s.serialNumber);
+    if (s.state === 'open' && this.lastState !== 'open') this.session.portOpened();
     if (s.state !== this.lastState && s.error) this.log(s.state === 'error' ? 'error' : 'warn', `${s.name}: ${s.error.message}`, s.error.code as ImuErrorCode);
     else if (s.state !== this.lastState) this.log('info', `${s.kind} ${s.name}: ${s.state}`);
     this.lastState = s.state;

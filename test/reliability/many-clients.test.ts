@@ -1,0 +1,126 @@
+/**
+ * 100 WebSocket clients on a bridge (own process) with a simulated 100 Hz device for 3 s: every
+ * client gets its orientation messages in order and stays close to the newest sample; server
+ * memory stays bounded.
+ *
+ * Lag, defined: every orientation message carries `t_host_ms`, the server time its sample left the
+ * decoder; seq → t_host_ms is the same for all clients. When a message with seq s arrives at a
+ * client at time a, the newest seq the server had decoded by then is N(a) = max{seq : t_host_ms ≤ a};
+ * its lag is N(a) − s frames (0 = the client is up to date). Same machine clock on both sides.
+ */
+import { describe, it, expect, onTestFinished } from 'vitest';
+import { spawn } from 'node:child_process';
+import { resolve } from 'node:path';
+import { WebSocket } from 'ws';
+
+const REPO = resolve(import.meta.dirname, '..', '..');
+const CLIENTS = 100;
+const RUN_MS = 3000;
+
+interface Arrival {
+  seq: number;
+  at: number;
+}
+
+describe('100 clients at 100 Hz', () => {
+  it('each client receives in order, at most a few frames behind the newest, with bounded server memory', async () => {
+    const child = spawn(process.execPath, ['--import', 'tsx', 'test/bench/bridge-child.ts', 'synthetic', '100'], { cwd: REPO, stdio: ['pipe', 'pipe', 'pipe'] });
+    onTestFinished(() => void child.kill('SIGKILL'));
+    let out = '';
+    child.stdout.setEncoding('utf8');
+    child.stdout.on('data', (d: string) => (out += d));
+    child.stderr.on('data', (d: Buffer) => (out += d.toString()));
+    const until = async (re: RegExp, from: number): Promise<RegExpExecArray> => {
+      const t0 = Date.now();
+      for (;;) {
+        const m = re.exec(out.slice(from));
+        if (m) return m;
+        if (Date.now() - t0 > 15_000) throw new Error(`no ${re} from the bridge:\n${out}`);
+        await new Promise((r) => setTimeout(r, 10));
+      }
+    };
+    const url = (await until(/URL (\S+)/, 0))[1];
+    const mem = async (): Promise<{ rss: number; counters: Record<string, number>; clients: number }> => {
+      const from = out.length;
+      child.stdin.write('mem\n');
+      const m = await until(/MEM (\d+) (\{[^\n]*\}) \d+ (\d+)\n/, from);
+      return { rss: Number(m[1]), counters: JSON.parse(m[2]) as Record<string, number>, clients: Number(m[3]) };
+    };
+    const wsUrl = `${url.replace(/^http/, 'ws')}ws`;
+    const origin = url.replace(/\/$/, '');
+    const arrivals: Arrival[][] = [];
+    const hostMs = new Map<number, number>();
+    let recording = false;
+    const sockets = await Promise.all(
+      Array.from({ length: CLIENTS }, (_, k) => {
+        const list: Arrival[] = [];
+        arrivals.push(list);
+        const ws = new WebSocket(wsUrl, { origin, perMessageDeflate: false });
+        ws.on('message', (d) => {
+          const at = Date.now();
+          if (!recording) return;
+          const m = JSON.parse(String(d)) as { type: string; seq: number; t_host_ms: number };
+          if (m.type !== 'orientation') return;
+          list.push({ seq: m.seq, at });
+          if (k === 0 || !hostMs.has(m.seq)) hostMs.set(m.seq, m.t_host_ms);
+        });
+        return new Promise<WebSocket>((res, rej) => {
+          ws.once('open', () => res(ws));
+          ws.once('error', rej);
+        });
+      }),
+    );
+    onTestFinished(() => sockets.forEach((s) => s.terminate()));
+    await new Promise((r) => setTimeout(r, 300));
+    const before = await mem();
+    expect(before.clients).toBe(CLIENTS);
+    recording = true;
+    await new Promise((r) => setTimeout(r, RUN_MS));
+    recording = false;
+    const after = await mem();
+
+    // seq → t_host_ms, sorted by time (a 100 Hz seq does not wrap in 3 s).
+    const decoded = [...hostMs.entries()].sort((a, b) => a[1] - b[1] || a[0] - b[0]);
+    const newestAt = (at: number): number => {
+      let lo = 0, hi = decoded.length - 1, best = -1;
+      while (lo <= hi) {
+        const mid = (lo + hi) >> 1;
+        if (decoded[mid][1] <= at) {
+          best = decoded[mid][0];
+          lo = mid + 1;
+        } else hi = mid - 1;
+      }
+      return best;
+    };
+    const lags: number[] = [];
+    let minCount = Infinity;
+    for (const list of arrivals) {
+      minCount = Math.min(minCount, list.length);
+      for (let i = 0; i < list.length; i++) {
+        if (i > 0) expect(list[i].seq).toBeGreaterThan(list[i - 1].seq);
+        lags.push(newestAt(list[i].at) - list[i].seq);
+      }
+    }
+    lags.sort((a, b) => a - b);
+    const maxLag = lags[lags.length - 1];
+    const p99 = lags[Math.floor(0.99 * (lags.length - 1))];
+    const mean = lags.reduce((a, b) => a + b, 0) / lags.length;
+    const produced = decoded.length;
+    const growthMb = (after.rss - before.rss) / 2 ** 20;
+    console.log(
+      `${CLIENTS} clients × ${produced} samples in ${RUN_MS} ms: lag max ${maxLag} / p99 ${p99} / mean ${mean.toFixed(3)} frames, ` +
+        `fewest received ${minCount}, dropped ${after.counters.dropped_messages}, rss ${(before.rss / 2 ** 20).toFixed(0)} → ${(after.rss / 2 ** 20).toFixed(0)} MB`,
+    );
+    expect(produced).toBeGreaterThan(0.8 * (RUN_MS / 10));
+    // Newest-wins may skip a message for a congested client, but none may fall far behind.
+    expect(minCount).toBeGreaterThan(0.9 * produced);
+    // The lag includes this process's own event-loop stalls (other test files run beside it on a
+    // shared machine): alone it is 0, beside the suite p99 reaches 4. Allow such stalls (the
+    // figure itself is `npm run bench`'s), not a client falling steadily behind.
+    expect(mean).toBeLessThan(2);
+    expect(p99).toBeLessThanOrEqual(10);
+    expect(maxLag).toBeLessThanOrEqual(50);
+    expect(growthMb).toBeLessThan(50);
+    expect(after.rss).toBeLessThan(400 * 2 ** 20);
+  }, 20_000);
+});
