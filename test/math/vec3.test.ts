@@ -1,6 +1,6 @@
 import { describe, it, expect } from 'vitest';
 import {
-  vec3, vec3Add, vec3Copy, vec3Cross, vec3Dot, vec3IsFinite, vec3Norm, vec3Normalize, vec3Scale, vec3Set, vec3Sub,
+  vec3, vec3Add, vec3Copy, vec3Cross, vec3Dot, vec3IsFinite, vec3IsFiniteNonZero, vec3Norm, vec3Normalize, vec3Scale, vec3Set, vec3Sub,
 } from '../../server/src/math/vec3.js';
 
 describe('vec3', () => {
@@ -43,5 +43,14 @@ describe('vec3', () => {
     expect(vec3IsFinite([1, 2, 3])).toBe(true);
     expect(vec3IsFinite([1, NaN, 3])).toBe(false);
     expect(vec3IsFinite([1, 2, -Infinity])).toBe(false);
+  });
+
+  it('vec3IsFiniteNonZero: a usable direction only (not zero, not NaN/∞; a norm that underflows counts as zero)', () => {
+    expect(vec3IsFiniteNonZero([0, 0, 9.81])).toBe(true);
+    expect(vec3IsFiniteNonZero([1e-150, 0, 0])).toBe(true);
+    expect(vec3IsFiniteNonZero([1e-200, 0, 0])).toBe(false);
+    expect(vec3IsFiniteNonZero([0, 0, 0])).toBe(false);
+    expect(vec3IsFiniteNonZero([NaN, 0, 1])).toBe(false);
+    expect(vec3IsFiniteNonZero([Infinity, 0, 0])).toBe(false);
   });
 });

@@ -4,11 +4,12 @@
  * between them, about the (horizontal) axis perpendicular to both. α = τ / (τ + dt) per sample,
  * so the blend does not depend on the sample rate.
  */
-import { quatCopy, quatFromAccMag, quatIdentity, quatIntegrateGyro, quatMultiply, quatFromRotationVector, quatRotate, type Quat } from '../math/quat.js';
-import { vec3Copy, vec3IsFinite, vec3Norm, vec3Set, type Vec3 } from '../math/vec3.js';
+import { quatIntegrateGyro, quatMultiply, quatFromRotationVector, quatRotate, type Quat } from '../math/quat.js';
+import { vec3Copy, vec3IsFinite, vec3IsFiniteNonZero, vec3Set, type Vec3 } from '../math/vec3.js';
 import { checkOption } from '../errors.js';
 import type { FilterFlags, OrientationFilter } from './orientation-filter.js';
-import { mergeParams, stateArray, stateBoolean } from './filter-validation.js';
+import { mergeParams } from './filter-validation.js';
+import { QuaternionFilterBase } from './quaternion-filter-base.js';
 
 /** Params of {@link ComplementaryFilter}. */
 export interface ComplementaryParams {
@@ -26,30 +27,22 @@ const corrVec: Vec3 = [0, 0, 0];
 const corrQuat: Quat = [1, 0, 0, 0];
 
 /** Quaternion complementary filter (registry name `'complementary'`). */
-export class ComplementaryFilter implements OrientationFilter {
+export class ComplementaryFilter extends QuaternionFilterBase implements OrientationFilter {
   readonly name = 'complementary';
   readonly usesMag = false;
   private params: ComplementaryParams;
-  private readonly q: Quat = [1, 0, 0, 0];
-  private readonly rate: Vec3 = [0, 0, 0];
-  private initialised = false;
   private setupDt = NaN;
   /** 1 − α for the current dt. */
   private accWeight = 0;
 
   constructor(params?: Partial<ComplementaryParams>) {
+    super();
     this.params = checkParams(mergeParams(DEFAULT_COMPLEMENTARY_PARAMS, params, this.name));
   }
 
   update(gyr: Readonly<Vec3>, acc: Readonly<Vec3>, _mag: Readonly<Vec3> | null, dt: number): void {
-    const accOk = vec3IsFinite(acc) && vec3Norm(acc) > 0;
-    if (!this.initialised) {
-      if (!accOk) return;
-      quatFromAccMag(acc, null, this.q);
-      this.initialised = true;
-      // This sample's rate covers the interval before the pose just measured.
-      return;
-    }
+    const accOk = vec3IsFiniteNonZero(acc);
+    if (this.stage === 0 && (!accOk || this.initialise(acc, null))) return;
     if (!(dt > 0) || !Number.isFinite(dt) || !vec3IsFinite(gyr)) return;
     if (dt !== this.setupDt) this.setup(dt);
     vec3Copy(gyr, this.rate);
@@ -67,31 +60,12 @@ export class ComplementaryFilter implements OrientationFilter {
     quatMultiply(corrQuat, this.q, this.q);
   }
 
-  getQuat(out: Quat = [1, 0, 0, 0]): Quat {
-    return quatCopy(this.q, out);
-  }
-
-  getRate(out: Vec3 = [0, 0, 0]): Vec3 {
-    return vec3Copy(this.rate, out);
-  }
-
-  reset(): void {
-    quatIdentity(this.q);
-    vec3Set(this.rate, 0, 0, 0);
-    this.initialised = false;
-  }
-
   getState(): { q: number[]; rate: number[]; initialised: boolean } {
-    return { q: [...this.q], rate: [...this.rate], initialised: this.initialised };
+    return this.saveState({});
   }
 
   setState(state: object): void {
-    const q = stateArray(state, 'q', 4);
-    const rate = stateArray(state, 'rate', 3);
-    const initialised = stateBoolean(state, 'initialised');
-    quatCopy(q as Quat, this.q);
-    vec3Copy(rate as Vec3, this.rate);
-    this.initialised = initialised;
+    this.loadState(state);
   }
 
   getParams(): ComplementaryParams {

@@ -6,11 +6,12 @@
  * to heading), integrated over dt. Written directly in ENU: the field reference is [0, b_y, b_z].
  * Optional gyro bias drift compensation (the paper's ζ): b += ζ·vec(2 q* ⊗ ∇̂)·dt, ω ← ω_gyr − b.
  */
-import { quatCopy, quatFromAccMag, quatIdentity, quatNormalize, quatRotate, quatRotateInverse, type Quat } from '../math/quat.js';
-import { vec3Copy, vec3IsFinite, vec3Norm, vec3Set, type Vec3 } from '../math/vec3.js';
+import { quatNormalize, quatRotate, quatRotateInverse, type Quat } from '../math/quat.js';
+import { vec3Copy, vec3IsFinite, vec3IsFiniteNonZero, vec3Norm, vec3Set, type Vec3 } from '../math/vec3.js';
 import { checkOption } from '../errors.js';
 import type { FilterFlags, OrientationFilter } from './orientation-filter.js';
-import { mergeParams, stateArray, stateBoolean } from './filter-validation.js';
+import { mergeParams } from './filter-validation.js';
+import { QuaternionFilterBase } from './quaternion-filter-base.js';
 
 /** Params of {@link MadgwickFilter}. */
 export interface MadgwickParams {
@@ -33,17 +34,14 @@ const fieldRef: Vec3 = [0, 0, 0];
 const grad: Quat = [0, 0, 0, 0];
 
 /** Madgwick AHRS (registry name `'madgwick'`). */
-export class MadgwickFilter implements OrientationFilter {
+export class MadgwickFilter extends QuaternionFilterBase implements OrientationFilter {
   readonly name = 'madgwick';
   private params: MadgwickParams;
-  private readonly q: Quat = [1, 0, 0, 0];
-  private readonly rate: Vec3 = [0, 0, 0];
   /** Gyro bias estimate, rad/s (stays 0 with ζ = 0). */
   private readonly bias: Vec3 = [0, 0, 0];
-  /** 0 not started, 1 tilt from the accelerometer, 2 tilt and heading. */
-  private init = 0;
 
   constructor(params?: Partial<MadgwickParams>) {
+    super();
     this.params = checkParams(mergeParams(DEFAULT_MADGWICK_PARAMS, params, this.name));
   }
 
@@ -52,14 +50,10 @@ export class MadgwickFilter implements OrientationFilter {
   }
 
   update(gyr: Readonly<Vec3>, acc: Readonly<Vec3>, mag: Readonly<Vec3> | null, dt: number): void {
-    const accOk = vec3IsFinite(acc) && vec3Norm(acc) > 0;
-    const magOk = this.params.useMag && mag !== null && vec3IsFinite(mag) && vec3Norm(mag) > 0;
-    if (this.init < 2 && accOk && (magOk || this.init === 0)) {
-      quatFromAccMag(acc, magOk ? mag : null, this.q);
-      this.init = magOk ? 2 : 1;
-      return;
-    }
-    if (this.init === 0 || !(dt > 0) || !Number.isFinite(dt) || !vec3IsFinite(gyr)) return;
+    const accOk = vec3IsFiniteNonZero(acc);
+    const magOk = this.params.useMag && mag !== null && vec3IsFiniteNonZero(mag);
+    if (accOk && this.initialise(acc, magOk ? mag : null)) return;
+    if (this.stage === 0 || !(dt > 0) || !Number.isFinite(dt) || !vec3IsFinite(gyr)) return;
     const w = vec3Set(this.rate, gyr[0] - this.bias[0], gyr[1] - this.bias[1], gyr[2] - this.bias[2]);
     const q = this.q;
     // Gyro step first, q += ½ q ⊗ [0, ω]·dt, so the gradient compares this sample's acc/mag with
@@ -106,41 +100,18 @@ export class MadgwickFilter implements OrientationFilter {
     }
   }
 
-  getQuat(out: Quat = [1, 0, 0, 0]): Quat {
-    return quatCopy(this.q, out);
-  }
-
-  getRate(out: Vec3 = [0, 0, 0]): Vec3 {
-    return vec3Copy(this.rate, out);
-  }
-
-  reset(): void {
-    quatIdentity(this.q);
-    vec3Set(this.rate, 0, 0, 0);
+  override reset(): void {
+    super.reset();
     vec3Set(this.bias, 0, 0, 0);
-    this.init = 0;
   }
 
   getState(): { q: number[]; rate: number[]; bias: number[]; tiltInitialised: boolean; headingInitialised: boolean } {
-    return {
-      q: [...this.q],
-      rate: [...this.rate],
-      bias: [...this.bias],
-      tiltInitialised: this.init >= 1,
-      headingInitialised: this.init === 2,
-    };
+    return this.saveStagedState({ bias: [...this.bias] });
   }
 
   setState(state: object): void {
-    const q = stateArray(state, 'q', 4);
-    const rate = stateArray(state, 'rate', 3);
-    const bias = stateArray(state, 'bias', 3);
-    const tilt = stateBoolean(state, 'tiltInitialised');
-    const heading = stateBoolean(state, 'headingInitialised');
-    quatCopy(q as Quat, this.q);
-    vec3Copy(rate as Vec3, this.rate);
-    vec3Copy(bias as Vec3, this.bias);
-    this.init = heading ? 2 : tilt ? 1 : 0;
+    const [bias] = this.loadStagedState(state, 'bias');
+    vec3Copy(bias, this.bias);
   }
 
   getParams(): MadgwickParams {

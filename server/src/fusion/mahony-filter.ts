@@ -6,11 +6,12 @@
  * b̂ += Ki·ω_mes·dt; the orientation integrates ω exactly over each step (gyro part first, then
  * the correction evaluated at the gyro-predicted pose).
  */
-import { quatCopy, quatFromAccMag, quatIdentity, quatIntegrateGyro, quatRotate, quatRotateInverse, type Quat } from '../math/quat.js';
+import { quatIntegrateGyro, quatRotate, quatRotateInverse } from '../math/quat.js';
 import { vec3Copy, vec3IsFinite, vec3Norm, vec3Set, type Vec3 } from '../math/vec3.js';
 import { checkOption } from '../errors.js';
 import type { FilterFlags, OrientationFilter } from './orientation-filter.js';
-import { mergeParams, stateArray, stateBoolean } from './filter-validation.js';
+import { mergeParams } from './filter-validation.js';
+import { QuaternionFilterBase } from './quaternion-filter-base.js';
 
 /** Params of {@link MahonyFilter}. */
 export interface MahonyParams {
@@ -32,17 +33,14 @@ const fieldRef: Vec3 = [0, 0, 0];
 const omega: Vec3 = [0, 0, 0];
 
 /** Mahony explicit complementary filter (registry name `'mahony'`). */
-export class MahonyFilter implements OrientationFilter {
+export class MahonyFilter extends QuaternionFilterBase implements OrientationFilter {
   readonly name = 'mahony';
   private params: MahonyParams;
-  private readonly q: Quat = [1, 0, 0, 0];
-  private readonly rate: Vec3 = [0, 0, 0];
   /** Bias integral b̂ added to the gyro, rad/s (the gyro bias estimate is −b̂). */
   private readonly integral: Vec3 = [0, 0, 0];
-  /** 0 not started, 1 tilt from the accelerometer, 2 tilt and heading. */
-  private init = 0;
 
   constructor(params?: Partial<MahonyParams>) {
+    super();
     this.params = checkParams(mergeParams(DEFAULT_MAHONY_PARAMS, params, this.name));
   }
 
@@ -55,12 +53,8 @@ export class MahonyFilter implements OrientationFilter {
     const accOk = vec3IsFinite(acc) && an > 0;
     const mn = mag === null ? 0 : vec3Norm(mag);
     const magOk = this.params.useMag && mag !== null && vec3IsFinite(mag) && mn > 0;
-    if (this.init < 2 && accOk && (magOk || this.init === 0)) {
-      quatFromAccMag(acc, magOk ? mag : null, this.q);
-      this.init = magOk ? 2 : 1;
-      return;
-    }
-    if (this.init === 0 || !(dt > 0) || !Number.isFinite(dt) || !vec3IsFinite(gyr)) return;
+    if (accOk && this.initialise(acc, magOk ? mag : null)) return;
+    if (this.stage === 0 || !(dt > 0) || !Number.isFinite(dt) || !vec3IsFinite(gyr)) return;
     // Gyro step with the bias integral first, so this sample's acc/mag are compared with the pose
     // at their own time (compared with the previous pose, the estimate settles one step ahead).
     vec3Set(this.rate, gyr[0] + this.integral[0], gyr[1] + this.integral[1], gyr[2] + this.integral[2]);
@@ -93,41 +87,18 @@ export class MahonyFilter implements OrientationFilter {
     quatIntegrateGyro(this.q, omega, dt, this.q);
   }
 
-  getQuat(out: Quat = [1, 0, 0, 0]): Quat {
-    return quatCopy(this.q, out);
-  }
-
-  getRate(out: Vec3 = [0, 0, 0]): Vec3 {
-    return vec3Copy(this.rate, out);
-  }
-
-  reset(): void {
-    quatIdentity(this.q);
-    vec3Set(this.rate, 0, 0, 0);
+  override reset(): void {
+    super.reset();
     vec3Set(this.integral, 0, 0, 0);
-    this.init = 0;
   }
 
   getState(): { q: number[]; rate: number[]; integral: number[]; tiltInitialised: boolean; headingInitialised: boolean } {
-    return {
-      q: [...this.q],
-      rate: [...this.rate],
-      integral: [...this.integral],
-      tiltInitialised: this.init >= 1,
-      headingInitialised: this.init === 2,
-    };
+    return this.saveStagedState({ integral: [...this.integral] });
   }
 
   setState(state: object): void {
-    const q = stateArray(state, 'q', 4);
-    const rate = stateArray(state, 'rate', 3);
-    const integral = stateArray(state, 'integral', 3);
-    const tilt = stateBoolean(state, 'tiltInitialised');
-    const heading = stateBoolean(state, 'headingInitialised');
-    quatCopy(q as Quat, this.q);
-    vec3Copy(rate as Vec3, this.rate);
-    vec3Copy(integral as Vec3, this.integral);
-    this.init = heading ? 2 : tilt ? 1 : 0;
+    const [integral] = this.loadStagedState(state, 'integral');
+    vec3Copy(integral, this.integral);
   }
 
   getParams(): MahonyParams {

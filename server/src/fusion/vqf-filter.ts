@@ -9,7 +9,7 @@
  * Rest detection and a Kalman bias estimate (at rest and in motion) remove gyro bias.
  */
 import type { OrientationFilter, FilterFlags } from './orientation-filter.js';
-import type { Quat } from '../math/quat.js';
+import { quatMultiply, type Quat } from '../math/quat.js';
 import type { Vec3 } from '../math/vec3.js';
 import { checkOption, ImuError } from '../errors.js';
 import { ButterworthLowpass, type ButterworthLowpassState } from './butterworth-lowpass.js';
@@ -310,17 +310,7 @@ export class VqfFilter implements OrientationFilter {
 
   /** q_acc ⊗ q_gyr into `out`. */
   private quat6D(out: Quat): Quat {
-    const a = this.accQuat;
-    const b = this.gyrQuat;
-    const w = a[0] * b[0] - a[1] * b[1] - a[2] * b[2] - a[3] * b[3];
-    const x = a[0] * b[1] + a[1] * b[0] + a[2] * b[3] - a[3] * b[2];
-    const y = a[0] * b[2] - a[1] * b[3] + a[2] * b[0] + a[3] * b[1];
-    const z = a[0] * b[3] + a[1] * b[2] - a[2] * b[1] + a[3] * b[0];
-    out[0] = w;
-    out[1] = x;
-    out[2] = y;
-    out[3] = z;
-    return out;
+    return quatMultiply(this.accQuat, this.gyrQuat, out);
   }
 
   getQuat(out: Quat = [1, 0, 0, 0]): Quat {
@@ -486,6 +476,11 @@ function validate(p: VqfParams): VqfParams {
   checkOption(p.magRejectionFactor >= 1, 'magRejectionFactor', 'must be ≥ 1');
   return p;
 }
+
+// setNormalized and rotate stay local on purpose: with math/quat.ts's quatRotate (and a module
+// quatSetNormalized) VqfFilter ran at 0.72× the updates/s on BROAD trial 07 (median of 15
+// interleaved runs). setNormalized also differs from quatNormalize: it divides by the norm and
+// keeps the last good value on a degenerate input, where quatNormalize returns the identity.
 
 /** Sets `q` to the normalised (w, x, y, z); keeps `q` if that is zero or non-finite. */
 function setNormalized(q: Quat, w: number, x: number, y: number, z: number): void {

@@ -76,26 +76,17 @@ export function quatNormalize(q: Readonly<Quat>, out: Quat = [1, 0, 0, 0]): Quat
 
 /** Rotates `v` by unit `q`: `q ⊗ v ⊗ q*` (sensor to earth for a sensor-to-earth `q`). */
 export function quatRotate(q: Readonly<Quat>, v: Readonly<Vec3>, out: Vec3 = [0, 0, 0]): Vec3 {
-  const [w, x, y, z] = q;
-  // t = 2 (q_vec × v); v' = v + w t + q_vec × t
-  const tx = 2 * (y * v[2] - z * v[1]);
-  const ty = 2 * (z * v[0] - x * v[2]);
-  const tz = 2 * (x * v[1] - y * v[0]);
-  const ox = v[0] + w * tx + (y * tz - z * ty);
-  const oy = v[1] + w * ty + (z * tx - x * tz);
-  const oz = v[2] + w * tz + (x * ty - y * tx);
-  out[0] = ox;
-  out[1] = oy;
-  out[2] = oz;
-  return out;
+  return rotateBy(q[0], q[1], q[2], q[3], v, out);
 }
 
 /** Rotates `v` by the inverse of unit `q`: `q* ⊗ v ⊗ q` (earth to sensor). */
 export function quatRotateInverse(q: Readonly<Quat>, v: Readonly<Vec3>, out: Vec3 = [0, 0, 0]): Vec3 {
-  const w = q[0];
-  const x = -q[1];
-  const y = -q[2];
-  const z = -q[3];
+  return rotateBy(q[0], -q[1], -q[2], -q[3], v, out);
+}
+
+/** Rotation of `v` by the unit quaternion `[w, x, y, z]` into `out` (may alias `v`). */
+function rotateBy(w: number, x: number, y: number, z: number, v: Readonly<Vec3>, out: Vec3): Vec3 {
+  // t = 2 (q_vec × v); v' = v + w t + q_vec × t
   const tx = 2 * (y * v[2] - z * v[1]);
   const ty = 2 * (z * v[0] - x * v[2]);
   const tz = 2 * (x * v[1] - y * v[0]);

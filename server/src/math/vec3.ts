@@ -94,3 +94,8 @@ export function vec3Normalize(a: Readonly<Vec3>, out: Vec3 = [0, 0, 0]): Vec3 {
 export function vec3IsFinite(a: Readonly<Vec3>): boolean {
   return Number.isFinite(a[0]) && Number.isFinite(a[1]) && Number.isFinite(a[2]);
 }
+
+/** True when `a` is finite with a norm > 0 (as computed, so a vector whose squares underflow is not). */
+export function vec3IsFiniteNonZero(a: Readonly<Vec3>): boolean {
+  return vec3IsFinite(a) && vec3Norm(a) > 0;
+}
