@@ -1,7 +1,7 @@
 /** `imu-bridge eval`: the dataset metric (RMSE total / heading / inclination) per trial and the mean. */
 import type { Command } from 'commander';
 import { SingleBar, Presets } from 'cli-progress';
-import { DEFAULT_FILTER_NAME } from '../fusion/filter-registry.js';
+import { DEFAULT_FILTER_NAME, listFilters } from '../fusion/filter-registry.js';
 import { readTrial } from '../dataset/trial-reader.js';
 import { synthDump } from '../dataset/synth-dump.js';
 import { meanScore, scoreTrial, type ErrorScore } from '../dataset/broad-metric.js';
@@ -77,7 +77,7 @@ export function registerEvalCommand(program: Command, io: CliIo): void {
     .command('eval')
     .description('score a filter on dataset trials (RMSE of total, heading and inclination error, degrees)')
     .argument('<trials...>', 'trial CSVs (.csv/.csv.gz)')
-    .option('--filter <name>', 'filter', DEFAULT_FILTER_NAME)
+    .option('--filter <name>', `filter (${listFilters().map((f) => f.name).join(', ')})`, DEFAULT_FILTER_NAME)
     .option('--no-mag', 'do not use the magnetometer (6D: a constant heading offset is removed before scoring)')
     .option('--predict <ms>', 'also score prediction this far ahead (0..500 ms) against the reference that much later')
     .option('--via-dump', 'feed the filter through a synthesised raw dump and the live decoder')

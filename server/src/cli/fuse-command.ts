@@ -29,7 +29,7 @@ export function registerFuseCommand(program: Command, io: CliIo): void {
     .description('run a filter over a dump or a trial CSV; one row t,w,x,y,z per input sample')
     .argument('<input>', 'raw dump, or trial CSV (.csv/.csv.gz)')
     .requiredOption('--out <file>', 'estimates CSV to write')
-    .option('--filter <name>', 'filter', DEFAULT_FILTER_NAME)
+    .option('--filter <name>', `filter (${listFilters().map((f) => f.name).join(', ')})`, DEFAULT_FILTER_NAME)
     .option('--no-mag', 'do not use the magnetometer (6D)')
     .option('--offline', 'offline forward/backward smoother (VQF-based; --filter is not used)')
     .action((input: string, o: { out: string; filter: string; mag: boolean; offline?: boolean }) => {
