@@ -1,7 +1,8 @@
 /**
  * A bridge in its own process for benchmarks and the soak test, so measuring clients and the
  * device writer do not share its event loop. Args: `serial PATH` or `synthetic RATE_HZ`.
- * Prints `URL <url>` when listening; stops on SIGTERM; answers `mem` on stdin with `MEM <rss>`.
+ * Prints `URL <url>` when listening; stops on SIGTERM; answers `mem` on stdin with
+ * `MEM <rss> <counters> <reconnects> <clients> <heapUsed>` (after a GC when --expose-gc).
  */
 import { startBridge } from '../../server/src/server/bridge.js';
 import { SerialSource } from '../../server/src/sources/serial-source.js';
@@ -26,7 +27,8 @@ process.stdin.on('data', (d: string) => {
   if (d.includes('mem')) {
     global.gc?.();
     const st = bridge.pipeline.status();
-    process.stdout.write(`MEM ${process.memoryUsage().rss} ${JSON.stringify(st.counters)} ${st.source.reconnects} ${st.clients}\n`);
+    const m = process.memoryUsage();
+    process.stdout.write(`MEM ${m.rss} ${JSON.stringify(st.counters)} ${st.source.reconnects} ${st.clients} ${m.heapUsed}\n`);
   }
 });
 process.on('SIGTERM', () => {

@@ -43,7 +43,7 @@ describe('100 clients at 100 Hz', () => {
     const mem = async (): Promise<{ rss: number; counters: Record<string, number>; clients: number }> => {
       const from = out.length;
       child.stdin.write('mem\n');
-      const m = await until(/MEM (\d+) (\{[^\n]*\}) \d+ (\d+)\n/, from);
+      const m = await until(/MEM (\d+) (\{[^\n]*\}) \d+ (\d+) \d+\n/, from);
       return { rss: Number(m[1]), counters: JSON.parse(m[2]) as Record<string, number>, clients: Number(m[3]) };
     };
     const wsUrl = `${url.replace(/^http/, 'ws')}ws`;

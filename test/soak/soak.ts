@@ -21,6 +21,7 @@ const sleep = (ms: number): Promise<void> => new Promise((r) => setTimeout(r, ms
 
 interface Mem {
   rss: number;
+  heapUsed: number;
   counters: Record<string, number>;
   reconnects: number;
   clients: number;
@@ -37,8 +38,8 @@ child.stdout!.on('data', (d: string) => {
   while ((nl = out.indexOf('\n')) >= 0) {
     const l = out.slice(0, nl);
     out = out.slice(nl + 1);
-    const mm = /^MEM (\d+) (\{.*\}) (\d+) (\d+)$/.exec(l);
-    if (mm) memWaiters.shift()?.({ rss: Number(mm[1]), counters: JSON.parse(mm[2]), reconnects: Number(mm[3]), clients: Number(mm[4]) });
+    const mm = /^MEM (\d+) (\{.*\}) (\d+) (\d+) (\d+)$/.exec(l);
+    if (mm) memWaiters.shift()?.({ rss: Number(mm[1]), counters: JSON.parse(mm[2]), reconnects: Number(mm[3]), clients: Number(mm[4]), heapUsed: Number(mm[5]) });
     const u = /^URL (\S+)/.exec(l);
     if (u) urlResolve(u[1]);
   }
@@ -152,4 +153,7 @@ const c = end.counters;
 line(`frames sent ${sent}, decoded ${c.samples}, lost (seq gaps, incl. samples skipped while unplugged) ${c.lost}, corrupt (crc ${c.crc_errors}, resyncs ${c.resyncs}, bad ${c.bad_frames}), resets ${c.resets}`);
 line(`faults: ${kills} port kills, ${garbage} garbage bytes, ${churned} client connects, 1 stuck client`);
 line(`reconnects ${end.reconnects}; reconnect times ms: ${reconnectMs.map((x) => x.toFixed(0)).join(', ') || 'none'}`);
-line(`bridge RSS: start ${(start.rss / 1e6).toFixed(1)} MB, end ${(end.rss / 1e6).toFixed(1)} MB; clients at end ${end.clients}`);
+line(
+  `bridge RSS: start ${(start.rss / 1e6).toFixed(1)} MB, end ${(end.rss / 1e6).toFixed(1)} MB; ` +
+    `heap used after GC: start ${(start.heapUsed / 1e6).toFixed(1)} MB, end ${(end.heapUsed / 1e6).toFixed(1)} MB; clients at end ${end.clients}`,
+);
