@@ -70,6 +70,23 @@ describe('fuse / eval / synth', () => {
     expect(await runCli(['eval', '--help'], help)).toBe(EXIT_OK);
     expect(help.stdout).toContain('--predict <ms>');
   });
+
+  it('--offline warns that an explicit --filter is not used', async () => {
+    const dump = 'test/fixtures/broad07-fast-rotation-10s.dump';
+    const warning = /warning: --filter madgwick is ignored with --offline/;
+    const fuse = bufferIo();
+    expect(await runCli(['fuse', dump, '--out', join(dir, 'off.csv'), '--offline', '--filter', 'madgwick'], fuse)).toBe(EXIT_OK);
+    expect(fuse.stderr).toMatch(warning);
+    const quiet = bufferIo();
+    expect(await runCli(['fuse', dump, '--out', join(dir, 'off2.csv'), '--offline'], quiet)).toBe(EXIT_OK);
+    expect(quiet.stderr).not.toContain('warning');
+    const evalIo = bufferIo();
+    await runCli(['eval', join(dir, 'missing.csv'), '--offline', '--filter', 'madgwick'], evalIo);
+    expect(evalIo.stderr).toMatch(warning);
+    const plain = bufferIo();
+    await runCli(['eval', join(dir, 'missing.csv'), '--filter', 'madgwick'], plain);
+    expect(plain.stderr).not.toContain('warning');
+  });
 });
 
 describe('calibrate mag', () => {

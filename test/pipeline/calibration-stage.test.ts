@@ -20,12 +20,15 @@ describe('CalibrationStage', () => {
     const logs: string[] = [];
     const c = new CalibrationStage(store, (_l, m) => logs.push(m));
     c.setDevice('SN1');
+    expect(c.status().updated).toBeNull(); // nothing stored yet
     let out = c.apply(sample());
     expect(out.gyr[0]).toBeCloseTo(BIAS[0], 9);
     for (let i = 0; i < 1200; i++) out = c.apply(sample());
     expect(c.status().startupBias).toBe('off');
     expect(out.gyr[0]).toBeCloseTo(0, 6);
     expect(store.get('SN1')?.gyroBias[0]).toBeCloseTo(BIAS[0], 6);
+    expect(c.status().updated).toBe(store.get('SN1')?.updated);
+    expect(Date.parse(c.status().updated!)).toBeGreaterThan(Date.parse('2020-01-01'));
     // A new stage for the same device loads it.
     const again = new CalibrationStage(store, () => undefined, false);
     store.load();

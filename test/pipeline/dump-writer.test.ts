@@ -30,8 +30,19 @@ describe('DumpWriter', () => {
   it('refuses to overwrite and reports IMU_ERR_RECORDING', async () => {
     const path = join(dir, 'exists.dump');
     writeFileSync(path, 'x');
-    await expect(DumpWriter.open(path)).rejects.toMatchObject({ code: 'IMU_ERR_RECORDING' });
+    await expect(DumpWriter.open(path)).rejects.toMatchObject({ code: 'IMU_ERR_RECORDING', details: { errno: 'EEXIST' } });
     await expect(DumpWriter.open(join(path, 'sub.dump'))).rejects.toMatchObject({ code: 'IMU_ERR_RECORDING' });
+  });
+
+  it('names the errno once in the message', async () => {
+    const path = join(dir, 'twice.dump');
+    writeFileSync(path, 'x');
+    const err = (await DumpWriter.open(path).then(
+      () => new Error('opened'),
+      (e: Error) => e,
+    ));
+    expect(err.message).toMatch(/^recording .*twice\.dump: EEXIST: file already exists/);
+    expect(err.message.match(/EEXIST/g)).toHaveLength(1);
   });
 
   it('a full disk becomes one error event, later writes are refused', async () => {

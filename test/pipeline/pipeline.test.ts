@@ -70,6 +70,20 @@ describe('Pipeline', () => {
     expect(st.source.state).toBe('open');
   });
 
+  it('stopping with a recording running flushes it and logs its path and size', async () => {
+    const src = new FakeSource();
+    const logs: string[] = [];
+    p = new Pipeline(src, { recordDir: mkdtempSync(join(tmpdir(), 'imu-pl-')), log: (_l, m) => logs.push(m) });
+    p.start(new Sink());
+    const rec = (await p.command({ cmd: 'record_start', name: 'shut.dump' })) as { path: string };
+    src.emit('data', dump.subarray(0, 5000));
+    await p.stop();
+    expect(readFileSync(rec.path).equals(dump.subarray(0, 5000))).toBe(true);
+    expect(logs).toContain(`recording closed: ${rec.path} (5000 bytes)`);
+    await p.stop();
+    expect(logs.filter((m) => m.startsWith('recording closed'))).toHaveLength(1);
+  });
+
   it('wires the filter and prediction commands, and refuses replay commands on a non-replay source', async () => {
     const src = new FakeSource();
     const sink = new Sink();
@@ -103,6 +117,44 @@ describe('Pipeline', () => {
     expect(st.counters.resyncs + st.counters.crc_errors + st.counters.bad_frames).toBeGreaterThanOrEqual(1);
     expect(sink.msgs.some((m) => m.type === 'log' && m.code === 'IMU_ERR_DEVICE_RESET')).toBe(true);
     expect(p.samples).toBeGreaterThan(2500);
+  });
+
+  it('a replay loop restarts seq and clock quietly; a real reset after it still counts', async () => {
+    const src = new FakeSource();
+    const sink = new Sink();
+    const serverLogs: string[] = [];
+    p = new Pipeline(src, { recordDir: mkdtempSync(join(tmpdir(), 'imu-pl-')), log: (_l, m) => serverLogs.push(m) });
+    p.start(sink);
+    src.emit('data', dump);
+    const onePass = p.status().counters;
+    src.emit('loop');
+    src.emit('data', dump);
+    let st = p.status();
+    expect(st.counters.resets).toBe(0);
+    expect(st.counters.lost).toBe(0);
+    expect(st.counters.time_jumps).toBe(0);
+    expect(st.counters.samples).toBe(2 * onePass.samples);
+    expect(st.counters.frames).toBe(2 * onePass.frames);
+    expect(st.counters.bytes).toBe(2 * dump.length);
+    expect(st.counters.samples).toBe(p.samples);
+    expect(serverLogs).toContain('replay: looping');
+    expect(serverLogs.filter((m) => m.startsWith('device speaks'))).toHaveLength(1);
+    expect(sink.msgs.some((m) => m.type === 'log' && m.code === 'IMU_ERR_DEVICE_RESET')).toBe(false);
+    const ori = sink.msgs.filter((m) => m.type === 'orientation');
+    expect(ori.length).toBe(p.samples);
+    src.emit('data', dump); // no loop event: the device really started over
+    st = p.status();
+    expect(st.counters.resets).toBe(1);
+    expect(sink.msgs.some((m) => m.type === 'log' && m.code === 'IMU_ERR_DEVICE_RESET')).toBe(true);
+  });
+
+  it('counts device time jumps in status.counters.time_jumps', () => {
+    const src = new FakeSource();
+    p = new Pipeline(src, { recordDir: mkdtempSync(join(tmpdir(), 'imu-pl-')) });
+    p.start(new Sink());
+    const frames = synthDump({ ...trial, t: trial.t.map((t, i) => (i < 100 ? t : t + 5)) }).subarray(0, 200 * 30);
+    src.emit('data', frames);
+    expect(p.status().counters.time_jumps).toBe(1);
   });
 
   it('shows the orientation of a board running the course text stream', async () => {

@@ -96,14 +96,23 @@ describe('ReplaySource', () => {
     const src = new ReplaySource({ path: tmp.write('short.bin', short), loop: true, speed: 2 });
     const parts: Buffer[] = [];
     let ended = false;
-    src.on('data', (c: Buffer) => parts.push(c));
+    let bytes = 0;
+    const loopsAt: number[] = [];
+    src.on('data', (c: Buffer) => {
+      parts.push(c);
+      bytes += c.length;
+    });
     src.on('end', () => (ended = true));
+    src.on('loop', () => loopsAt.push(bytes));
     src.start();
     await sleep(250);
     await src.stop();
     const out = Buffer.concat(parts);
     expect(ended).toBe(false);
     expect(out.length).toBeGreaterThan(2 * short.length);
+    // 'loop' comes exactly between the last byte of a pass and the first of the next.
+    expect(loopsAt.length).toBeGreaterThanOrEqual(Math.floor(out.length / short.length) - 1);
+    loopsAt.forEach((at, i) => expect(at).toBe((i + 1) * short.length));
     for (let off = 0; off + short.length <= out.length; off += short.length) {
       expect(out.subarray(off, off + short.length).equals(short)).toBe(true);
     }

@@ -7,7 +7,7 @@ import { synthDump } from '../dataset/synth-dump.js';
 import { meanScore, scoreTrial, type ErrorScore } from '../dataset/broad-metric.js';
 import { runFilter, runOffline, seriesFromDump, seriesFromTrial } from './sample-series.js';
 import { scorePrediction, type PredictionScore } from './prediction-score.js';
-import { checkFilterName } from './fuse-command.js';
+import { checkFilterName, warnIgnoredFilter } from './fuse-command.js';
 import { numberOption, UsageError, type CliIo } from './cli-io.js';
 
 /** One evaluated trial. */
@@ -83,8 +83,9 @@ export function registerEvalCommand(program: Command, io: CliIo): void {
     .option('--via-dump', 'feed the filter through a synthesised raw dump and the live decoder')
     .option('--offline', 'score the offline forward/backward smoother (VQF-based) instead of --filter')
     .option('--json', 'print JSON instead of a table')
-    .action((paths: string[], o: { filter: string; mag: boolean; predict?: string; viaDump?: boolean; offline?: boolean; json?: boolean }) => {
+    .action((paths: string[], o: { filter: string; mag: boolean; predict?: string; viaDump?: boolean; offline?: boolean; json?: boolean }, cmd: Command) => {
       checkFilterName(o.filter);
+      warnIgnoredFilter(cmd, o.offline === true, io);
       const predictMs = o.predict === undefined ? undefined : numberOption('predict', o.predict, 0, 500);
       if (o.offline === true && predictMs !== undefined) throw new UsageError('--predict scores a causal filter; it cannot be combined with --offline');
       const bar = io.isTTY && o.json !== true ? new SingleBar({ format: 'eval {bar} {value}/{total} trials', stream: process.stderr }, Presets.shades_classic) : null;

@@ -22,6 +22,13 @@ export function checkFilterName(name: string): void {
   if (!names.includes(name)) throw new UsageError(`option '--filter': unknown filter '${name}' (valid: ${names.join(', ')})`);
 }
 
+/** Warns on stderr when `--filter` was given with `--offline`, which does not use it. */
+export function warnIgnoredFilter(cmd: Command, offline: boolean, io: CliIo): void {
+  if (offline && cmd.getOptionValueSource('filter') === 'cli') {
+    io.err(`warning: --filter ${String(cmd.getOptionValue('filter'))} is ignored with --offline (the offline smoother is VQF-based)`);
+  }
+}
+
 /** Adds `fuse` to `program`. */
 export function registerFuseCommand(program: Command, io: CliIo): void {
   program
@@ -32,8 +39,9 @@ export function registerFuseCommand(program: Command, io: CliIo): void {
     .option('--filter <name>', `filter (${listFilters().map((f) => f.name).join(', ')})`, DEFAULT_FILTER_NAME)
     .option('--no-mag', 'do not use the magnetometer (6D)')
     .option('--offline', 'offline forward/backward smoother (VQF-based; --filter is not used)')
-    .action((input: string, o: { out: string; filter: string; mag: boolean; offline?: boolean }) => {
+    .action((input: string, o: { out: string; filter: string; mag: boolean; offline?: boolean }, cmd: Command) => {
       checkFilterName(o.filter);
+      warnIgnoredFilter(cmd, o.offline === true, io);
       const { series } = loadSeries(input);
       const quats = o.offline === true ? runOffline(series, o.mag) : runFilter(series, { filter: o.filter, useMag: o.mag }).quats;
       try {

@@ -1,4 +1,5 @@
 /** `imu-bridge record`: raw bytes of a serial port into a dump file, byte for byte. */
+import { unlink } from 'node:fs/promises';
 import type { Command } from 'commander';
 import { ImuError } from '../errors.js';
 import type { ByteSource, SourceStatus } from '../sources/byte-source.js';
@@ -6,9 +7,14 @@ import { SerialSource } from '../sources/serial-source.js';
 import { DumpWriter } from '../pipeline/dump-writer.js';
 import { numberOption, type CliIo } from './cli-io.js';
 
-/** Records `source` into `out` until `seconds` pass or `stop` resolves; resolves with the bytes written. */
+/**
+ * Records `source` into `out` until `stop` resolves; resolves with the bytes written. A source that
+ * never opened meanwhile rejects with `IMU_ERR_PORT_OPEN` and leaves no file behind.
+ */
 export async function recordSource(source: ByteSource, out: string, stop: Promise<void>, io: CliIo): Promise<number> {
   const writer = await DumpWriter.open(out);
+  let opened = false;
+  let lastError: { code: string; message: string } | undefined;
   let failure: ImuError | null = null;
   const failed = new Promise<void>((res) =>
     writer.once('error', (e: ImuError) => {
@@ -17,15 +23,27 @@ export async function recordSource(source: ByteSource, out: string, stop: Promis
     }),
   );
   const onData = (chunk: Buffer): void => void writer.write(chunk);
-  const onStatus = (s: SourceStatus): void => io.err(`${s.name}: ${s.state}${s.error ? ` (${s.error.code}: ${s.error.message})` : ''}`);
+  const onStatus = (s: SourceStatus): void => {
+    if (s.state === 'open') opened = true;
+    if (s.error) lastError = s.error;
+    io.err(`${s.name}: ${s.state}${s.error ? ` (${s.error.code}: ${s.error.message})` : ''}`);
+  };
   source.on('data', onData);
   source.on('status', onStatus);
   source.start();
   await Promise.race([stop, failed]);
   source.off('data', onData);
   await source.stop();
+  source.off('status', onStatus);
   const bytes = await writer.close();
   if (failure !== null) throw failure;
+  if (!opened && bytes === 0) {
+    // An empty file would only block the rerun (the dump is never overwritten).
+    await unlink(out).catch(() => undefined);
+    const name = source.status().path ?? source.status().name;
+    const why = lastError !== undefined ? `: ${lastError.message}` : '';
+    throw new ImuError('IMU_ERR_PORT_OPEN', `${name} never opened, nothing recorded (${out} not kept)${why}`, { path: name });
+  }
   return bytes;
 }
 

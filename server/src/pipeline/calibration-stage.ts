@@ -31,7 +31,8 @@ export interface CalibrationStatus {
    * `fitEllipsoid` (0 until a fit is possible), else null.
    */
   magCalCoverage: number | null;
-  updated: string;
+  /** When the calibration in use last changed, ISO 8601; null while it is the identity (never calibrated). */
+  updated: string | null;
 }
 
 /** Magnetometer calibration result (reply of `mag_cal_stop`). */
@@ -132,7 +133,8 @@ export class CalibrationStage {
       startupBias: this.startup?.getStatus() ?? 'off',
       magCalPoints: this.magPoints !== null ? this.magCount : null,
       magCalCoverage: this.magPoints !== null ? this.liveCoverage(this.magPoints) : null,
-      updated: this.cal.updated,
+      // The identity's epoch date is a placeholder, not a time anything was calibrated.
+      updated: this.cal.updated === IDENTITY_CALIBRATION.updated ? null : this.cal.updated,
     };
   }
 

@@ -1,11 +1,11 @@
 /**
  * Source bytes → SI samples for one device stream: binary/text detection, frame decoding, unit
  * conversion with the latest info frame, device log frames, device resets (seq restart: the clock
- * starts over); course text records are handed on as they are.
+ * starts over), replay loops (a quiet restart); course text records are handed on as they are.
  */
 import type { ImuErrorCode } from '../errors.js';
 import type { ImuSample } from '../sample.js';
-import type { DecoderCounters, DecoderWarning } from '../protocol/frame-decoder.js';
+import { emptyCounters, type DecoderCounters, type DecoderWarning } from '../protocol/frame-decoder.js';
 import { StreamDemux, type StreamKind } from '../protocol/stream-detector.js';
 import type { TextRecord } from '../protocol/text-stream-parser.js';
 import { LOG_ERROR, LOG_WARNING, type DeviceFrame, type InfoFrame } from '../protocol/frames.js';
@@ -35,6 +35,8 @@ export interface SessionCounters extends DecoderCounters {
   /** Text stream: records parsed, lines not understood. */
   text_records: number;
   text_bad_lines: number;
+  /** Device clock steps the converter replaced by the nominal period. */
+  time_jumps: number;
 }
 
 const FRAME_DELIMITER = new Uint8Array([0]);
@@ -43,18 +45,19 @@ const LEVELS: Record<number, LogLevel> = { [LOG_WARNING]: 'warn', [LOG_ERROR]: '
 
 /** One device stream; feed it bytes with {@link push}. */
 export class DeviceSession {
-  private readonly demux = new StreamDemux();
+  private demux: StreamDemux;
   private readonly converter: UnitConverter;
   private bytes = 0;
+  /** Counters of the demuxes replaced by {@link restartStream}. */
+  private readonly pastBinary: DecoderCounters = emptyCounters();
+  private readonly pastText = { records: 0, badLines: 0 };
+  private lastKind: StreamKind | null = null;
   private readonly out: ImuSample = { seq: 0, tUs: 0, t: 0, dt: 0, gyr: [0, 0, 0], acc: [0, 0, 0], mag: null, flags: 0 };
   private readonly onFrame = (f: DeviceFrame): void => this.frame(f);
 
   constructor(private readonly h: DeviceSessionHandlers) {
     this.converter = new UnitConverter({ onWarning: (w) => this.converterWarning(w) });
-    this.demux.on('frame', this.onFrame);
-    this.demux.on('warning', (w: DecoderWarning) => this.decoderWarning(w));
-    this.demux.on('text', (r: TextRecord) => this.h.text(r));
-    this.demux.on('kind', (k: StreamKind) => this.h.kind(k));
+    this.demux = this.newDemux();
   }
 
   /** Feeds raw bytes as received. */
@@ -72,6 +75,28 @@ export class DeviceSession {
     if (this.demux.kind === 'binary') this.demux.push(FRAME_DELIMITER);
   }
 
+  /**
+   * The same stream starts over on purpose (a replay looped): the sequence and clock state are
+   * forgotten without a reset warning or count; counters keep adding up, `t` stays monotonic.
+   */
+  restartStream(): void {
+    const b = this.demux.binaryCounters;
+    const p = this.pastBinary;
+    p.frames += b.frames;
+    p.samples += b.samples;
+    p.crc_errors += b.crc_errors;
+    p.resyncs += b.resyncs;
+    p.bad_frames += b.bad_frames;
+    p.lost += b.lost;
+    p.resets += b.resets;
+    const t = this.demux.textCounters;
+    this.pastText.records += t.records;
+    this.pastText.badLines += t.unknown + t.malformed + t.too_long;
+    this.demux.removeAllListeners();
+    this.demux = this.newDemux();
+    this.converter.resetClock();
+  }
+
   /** What the device speaks, null until recognised. */
   get stream(): StreamKind | null {
     return this.demux.kind;
@@ -86,7 +111,36 @@ export class DeviceSession {
   counters(): SessionCounters {
     const c = this.converter.counters;
     const t = this.demux.textCounters;
-    return { ...this.demux.binaryCounters, bytes: this.bytes, unconverted: c.no_info + c.bad_values, text_records: t.records, text_bad_lines: t.unknown + t.malformed + t.too_long };
+    const b = this.demux.binaryCounters;
+    const p = this.pastBinary;
+    return {
+      bytes: this.bytes,
+      frames: p.frames + b.frames,
+      samples: p.samples + b.samples,
+      crc_errors: p.crc_errors + b.crc_errors,
+      resyncs: p.resyncs + b.resyncs,
+      bad_frames: p.bad_frames + b.bad_frames,
+      lost: p.lost + b.lost,
+      resets: p.resets + b.resets,
+      unconverted: c.no_info + c.bad_values,
+      time_jumps: c.time_jumps,
+      text_records: this.pastText.records + t.records,
+      text_bad_lines: this.pastText.badLines + t.unknown + t.malformed + t.too_long,
+    };
+  }
+
+  private newDemux(): StreamDemux {
+    const d = new StreamDemux();
+    d.on('frame', this.onFrame);
+    d.on('warning', (w: DecoderWarning) => this.decoderWarning(w));
+    d.on('text', (r: TextRecord) => this.h.text(r));
+    // A restarted stream is recognised again; only a change of kind is news.
+    d.on('kind', (k: StreamKind) => {
+      if (k === this.lastKind) return;
+      this.lastKind = k;
+      this.h.kind(k);
+    });
+    return d;
   }
 
   private frame(f: DeviceFrame): void {

@@ -118,5 +118,7 @@ export class DumpWriter extends EventEmitter {
 
 function recordingError(path: string, err: unknown): ImuError {
   const e = err as NodeJS.ErrnoException;
-  return new ImuError('IMU_ERR_RECORDING', `recording ${path}: ${e.code ?? ''} ${e.message}`.trim(), { path, errno: e.code });
+  // Node's fs messages already start with the errno name ("EEXIST: file already exists, …").
+  const text = e.code === undefined || e.message.startsWith(e.code) ? e.message : `${e.code}: ${e.message}`;
+  return new ImuError('IMU_ERR_RECORDING', `recording ${path}: ${text}`, { path, errno: e.code });
 }

@@ -102,6 +102,11 @@ export class Pipeline {
   };
   private readonly onStatus = (s: SourceStatus): void => this.sourceStatus(s);
   private readonly onEnd = (): void => this.log('info', 'replay finished');
+  /** A looping replay starts over: its seq and clock restart by design, not as a device reset. */
+  private readonly onLoop = (): void => {
+    this.session.restartStream();
+    this.log('info', 'replay: looping');
+  };
 
   constructor(
     readonly source: ByteSource,
@@ -145,21 +150,24 @@ export class Pipeline {
     this.source.on('data', this.onData);
     this.source.on('status', this.onStatus);
     this.source.on('end', this.onEnd);
+    this.source.on('loop', this.onLoop);
     this.timers.push(setInterval(() => this.pushStatus(), 1000 / this.opts.statusHz));
     this.timers.push(setInterval(() => this.pushPlot(), 1000 / this.opts.plotHz));
     this.source.start();
   }
 
-  /** Stops timers and source, closes a running recording (flushed). Idempotent. */
+  /** Stops timers and source, closes a running recording (flushed, logged as `recording closed: PATH (N bytes)`). Idempotent. */
   async stop(): Promise<void> {
     for (const t of this.timers) clearInterval(t);
     this.timers = [];
     this.source.off('data', this.onData);
     this.source.off('status', this.onStatus);
     this.source.off('end', this.onEnd);
+    this.source.off('loop', this.onLoop);
     this.calibration.close();
     await this.source.stop();
-    await this.recorder.close();
+    const closed = await this.recorder.close();
+    if (closed !== null) this.log('info', `recording closed: ${closed.path} (${closed.bytes} bytes)`);
   }
 
   /** The `hello` message for a new client. */

@@ -91,9 +91,10 @@ export class Recorder extends EventEmitter {
     return { path: w.path, bytes };
   }
 
-  /** Stops if recording (shutdown path); never throws. */
-  async close(): Promise<void> {
-    if (this.writer !== null) await this.stop().catch(() => undefined);
+  /** Stops if recording (shutdown path); resolves with what was closed, null if none or it failed. Never throws. */
+  async close(): Promise<{ path: string; bytes: number } | null> {
+    if (this.writer === null) return null;
+    return this.stop().catch(() => null);
   }
 
   private failed(err: ImuError, bytes = 0): ImuError {

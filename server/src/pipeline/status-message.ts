@@ -37,6 +37,8 @@ export interface StatusMessage {
     bad_frames: number;
     lost: number;
     resets: number;
+    /** Device clock steps replaced by the nominal period (IMU_ERR_TIME_JUMP). */
+    time_jumps: number;
     dropped_messages: number;
     /** Course text stream: records parsed and lines not understood. */
     text_records: number;
@@ -79,6 +81,7 @@ export function buildStatus(s: StatusSnapshot): StatusMessage {
       bad_frames: c.bad_frames,
       lost: c.lost,
       resets: c.resets,
+      time_jumps: c.time_jumps,
       dropped_messages: s.droppedMessages,
       text_records: c.text_records,
       text_bad_lines: c.text_bad_lines,

@@ -28,7 +28,8 @@ export interface SourceStatus {
 
 /**
  * A stream of device bytes. Events: `'data'` (chunk: Buffer), `'status'` (SourceStatus, on every
- * change), `'end'` (a replay finished and does not loop).
+ * change), `'end'` (a replay finished and does not loop), `'loop'` (a looping replay starts over:
+ * the stream restarts, which is not a device reset).
  */
 export interface ByteSource extends EventEmitter {
   readonly kind: SourceKind;

@@ -1,8 +1,9 @@
 /**
  * Plays a recorded dump (raw serial bytes exactly as received) at the recorded pace: the bytes out
  * are the file's bytes, in order, chunked by play time (frames due within the same tick go out as
- * one chunk). Supports pause, resume, speed changes and looping; an unreadable file is a status
- * error (IMU_ERR_FILE), not a throw.
+ * one chunk). Supports pause, resume, speed changes and looping (event `'loop'` just before the
+ * first byte of each new pass, so consumers can tell the restart from a device reset); an
+ * unreadable file is a status error (IMU_ERR_FILE), not a throw.
  */
 import { EventEmitter } from 'node:events';
 import { readFile } from 'node:fs/promises';
@@ -180,6 +181,8 @@ export class ReplaySource extends EventEmitter implements ByteSource {
       }
       this.passStart += s.duration + s.period;
       this.next = 0;
+      this.emit('loop');
+      if (!this.running) return null;
       if (this.passStart > mediaS) return this.passStart;
     }
   };
