@@ -242,7 +242,7 @@ export class SerialSource extends EventEmitter implements ByteSource {
         }
         this.retry(hint ? 'error' : 'waiting', {
           code: 'IMU_ERR_PORT_OPEN',
-          message: `cannot open ${path}: ${hint ?? err.message}`,
+          message: `cannot open ${path}: ${hint ?? bindingMessage(err.message, path)}`,
         });
         return;
       }
@@ -368,4 +368,11 @@ export class SerialSource extends EventEmitter implements ByteSource {
     if (this.retryTimer !== null) clearTimeout(this.retryTimer);
     this.retryTimer = null;
   }
+}
+
+/** serialport's open error text without its own "Error: " prefix and ", cannot open PATH" suffix. */
+function bindingMessage(message: string, path: string): string {
+  const suffix = `, cannot open ${path}`;
+  const m = message.replace(/^Error: /, '');
+  return m.endsWith(suffix) ? m.slice(0, -suffix.length) : m;
 }
