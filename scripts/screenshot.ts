@@ -7,8 +7,11 @@ import { join } from 'node:path';
 import { launchChromium } from '../test/web/chromium.js';
 import { REPO, replayDump, startBridgeProcess } from '../test/web/bridge-process.js';
 
-/** Replay position (s into the trial) that shows a turned head; trial 02 rests for 40 s. */
-const SHOW_AT_S = 75;
+/**
+ * Replay position (s into the bundled dump) that shows a turned head: the dump starts about 3 s
+ * before the motion, so this is about 35 s into it, with 10 s of motion on the plots.
+ */
+const SHOW_AT_S = 38;
 const SPEED = 10;
 
 async function main(): Promise<void> {

@@ -10,7 +10,7 @@ import { replayDump, startBridgeProcess, type BridgeProcess } from './bridge-pro
 import { enuQuatToThree, enuVecToThree } from '../../web/js/frame-mapping.js';
 import { quatRotate, type Quat } from '../../server/src/math/quat.js';
 
-/** Replay fast: trial 02 rests for its first 40 s; at 10× the head moves within seconds. */
+/** Replay fast: at 10× the bundled trial's motion starts within seconds and loops. */
 const SERVE_ARGS = ['--speed', '10', '--loop'];
 const STEP_TIMEOUT = 45_000;
 
@@ -22,6 +22,8 @@ let page: Page;
 /** The page's test hook (web/js/main.js). */
 interface ImuHook {
   lastMessage: { q: Quat; seq: number; filter: string; compare?: Record<string, Quat> };
+  lastPlot: { acc: (number | null)[][] } | null;
+  compassLabels: () => Record<string, number[]>;
   appliedMessage: { q: Quat; seq: number };
   appliedQuaternion: number[];
   headAxes: () => { nose: number[]; leftEar: number[]; top: number[] };
@@ -61,6 +63,32 @@ async function waitHook<A = null>(f: (h: ImuHook, arg: A) => boolean, arg: A | n
     if (Date.now() > end) throw new Error(`timed out after ${timeout} ms waiting for ${f.toString()}`);
     await new Promise((r) => setTimeout(r, 100));
   }
+}
+
+/** Page boxes, CSS px: [left, top, right, bottom]. */
+type Box = [number, number, number, number];
+
+/** Bounding boxes of the visible elements matching each selector (missing or hidden: left out). */
+async function boxes(selectors: string[]): Promise<Record<string, Box>> {
+  return page.evaluate((sels) => {
+    const out: Record<string, [number, number, number, number]> = {};
+    for (const sel of sels) {
+      const el = document.querySelector(sel) as HTMLElement | null;
+      if (!el || el.offsetParent === null) continue;
+      const r = el.getBoundingClientRect();
+      if (r.width > 0 && r.height > 0) out[sel] = [r.left, r.top, r.right, r.bottom];
+    }
+    return out;
+  }, selectors);
+}
+
+function overlaps(a: Box, b: Box): boolean {
+  return a[0] < b[2] && b[0] < a[2] && a[1] < b[3] && b[1] < a[3];
+}
+
+/** Texts of the log panel's entries (time stamp dropped), newest first. */
+async function logTexts(): Promise<string[]> {
+  return page.$$eval('#log li', (lis) => lis.map((li) => (li.textContent ?? '').replace(/^\d\d:\d\d:\d\d/, '')));
 }
 
 /** The 3D canvas's pixels (every 4th pixel, RGB) as a string, via a 2D copy. */
@@ -174,6 +202,9 @@ describe('page against serve --replay', () => {
     await waitHook((h, n) => h.lastMessage.filter === n, next);
     await waitHook((h) => h.replies.some((r) => r.ok === true));
     await waitHook((_h, n) => document.querySelector('#ro-filter')?.textContent?.startsWith(n) === true, next);
+    // The server announces the change with one `log`; the page must not add its own copy.
+    await page.waitForTimeout(300);
+    expect((await logTexts()).filter((t) => t === `filter: ${next}`)).toHaveLength(1);
   });
 
   it('replay pause stops the sequence numbers; resume starts them again', async () => {
@@ -233,8 +264,71 @@ describe('page against serve --replay', () => {
     expect(await page.textContent('#st-rec .v')).toMatch(/^REC /);
     await page.click('#btn-record');
     await waitHook((h) => h.status?.recording.active === false);
-    expect(await page.textContent('#record-info')).toMatch(/\.dump/);
+    await waitHook(() => /recording stopped: .* \(\d+ bytes\)/.test(document.querySelector('#log')?.textContent ?? ''));
+    const texts = await logTexts();
+    expect(texts.filter((t) => t.startsWith('recording to '))).toHaveLength(1);
+    const stopped = texts.filter((t) => t.startsWith('recording stopped: '));
+    expect(stopped).toHaveLength(1);
+    const [, path, bytes] = /^recording stopped: (.*) \((\d+) bytes\)$/.exec(stopped[0]) ?? [];
+    // File name and size in binary units; the full path in the tooltip.
+    const n = Number(bytes);
+    const size = n < 1024 ? `${n} B` : n < 1024 ** 2 ? `${(n / 1024).toFixed(1)} KiB` : `${(n / 1024 ** 2).toFixed(1)} MiB`;
+    expect(await page.textContent('#record-info')).toBe(`…/${path.slice(path.lastIndexOf('/') + 1)} · ${size}`);
+    expect(await page.getAttribute('#record-info', 'title')).toBe(`${path} · ${size}`);
     expect(await page.textContent('#btn-record')).toContain('Record');
+    // The button keeps one line: as tall as the single-line bias button.
+    const h = await page.$$eval('#btn-record, #btn-bias', (els) => els.map((e) => e.getBoundingClientRect().height));
+    expect(Math.abs(h[0] - h[1])).toBeLessThan(1);
+  });
+
+  it('flatland view: opaque, explains the angle, nothing covers its legend or chart, flags a flat board', async () => {
+    await page.click('[data-view=flatland]');
+    try {
+      await waitHook(() => (document.querySelector('#flat-legend')?.textContent ?? '').includes('°'));
+      expect(await page.$eval('#flatland', (e) => getComputedStyle(e).backgroundColor)).toMatch(/^rgb\(/);
+      expect(await page.textContent('#flat-hint')).toMatch(/upright.*z axis/);
+      const others = ['#log-panel', '#view-tabs', '.view-buttons', '#readouts', '#flat-hint', '#flat-state', '#flat-dial', '#overlay-msg'];
+      const b = await boxes(['#flat-legend', '#flat-plot', ...others]);
+      expect(b['#log-panel']).toBeDefined();
+      for (const target of ['#flat-legend', '#flat-plot']) {
+        for (const o of others) if (b[o]) expect(overlaps(b[target], b[o]), `${o} overlaps ${target}`).toBe(false);
+      }
+      // Flat (gravity within ~15° of sensor z, per the newest plot batch): the notice is shown
+      // and the accelerometer angle is called undefined; upright again: a number.
+      const flatShown = (h: ImuHook, want: { flat: boolean }): boolean => {
+        const a = h.lastPlot?.acc;
+        const n = a?.[0]?.length ?? 0;
+        if (!a || n === 0) return false;
+        const [x, y, z] = [a[0][n - 1] ?? 0, a[1][n - 1] ?? 0, a[2][n - 1] ?? 0];
+        const inPlane = Math.hypot(x, y) / Math.hypot(x, y, z);
+        const shown = !(document.querySelector('#flat-state') as HTMLElement).hidden;
+        const undef = (document.querySelector('#flat-legend')?.textContent ?? '').includes('accel only undefined (board flat)');
+        // Read together in one go: the state may flip at the next 10 Hz batch.
+        return want.flat ? shown && undef && inPlane < 0.35 : !shown && !undef && inPlane > 0.25;
+      };
+      await waitHook(flatShown, { flat: true }, 60_000);
+      await waitHook(flatShown, { flat: false }, 60_000);
+    } finally {
+      await page.click('[data-view=head]');
+    }
+    // Back in the 3D view the log floats over the viewport again.
+    expect(await page.$eval('#log-panel', (e) => e.parentElement?.id)).toBe('viewport');
+  });
+
+  it('at the default camera the four compass letters are in view and under no overlay', async () => {
+    await page.click('#btn-reset-view');
+    const labels = await hook((h) => new Promise<Record<string, number[]>>((res) => requestAnimationFrame(() => res(h.compassLabels()))));
+    expect(Object.keys(labels).sort()).toEqual(['E', 'N', 'S', 'W']);
+    const b = await boxes(['#scene-host', '#readouts', '#log-panel', '#view-tabs', '.view-buttons']);
+    const view = b['#scene-host'];
+    for (const [name, [x, y]] of Object.entries(labels)) {
+      // A letter is about 30 px tall at this distance: its whole box must be clear.
+      const letter: Box = [x - 15, y - 18, x + 15, y + 18];
+      expect(letter[0] >= view[0] && letter[1] >= view[1] && letter[2] <= view[2] && letter[3] <= view[3], `${name} in view`).toBe(true);
+      for (const o of ['#readouts', '#log-panel', '#view-tabs', '.view-buttons']) {
+        if (b[o]) expect(overlaps(letter, b[o]), `${o} covers ${name}`).toBe(false);
+      }
+    }
   });
 
   it('magnetometer calibration: collects with a coverage map, then shows the fit or its error', async () => {
@@ -259,6 +353,10 @@ describe('page against serve --replay', () => {
     await page.dispatchEvent('#param-tauAcc', 'change');
     await waitHook(() => /tauAcc/.test(document.querySelector('#log .error')?.textContent ?? ''));
     expect(await page.getAttribute('#param-tauAcc', 'class')).toContain('err');
+    // Each prefix (code, command) once.
+    const text = (await logTexts()).find((t) => /tauAcc/.test(t)) ?? '';
+    expect(text).not.toMatch(/(\b[\w]+: )\1/);
+    expect(text.match(/IMU_ERR_BAD_OPTION/g)).toHaveLength(1);
   });
 
   it('reconnects by itself after the server restarts on the same port', { timeout: 90_000 }, async () => {

@@ -1,10 +1,12 @@
 /**
  * The control panels: each sends `{type:'cmd', id, cmd, args}` through the socket and shows the
  * `reply` (errors go to the button's note and to the log). Panels follow `status` messages, so
- * the page always shows what the server is actually doing.
+ * the page always shows what the server is actually doing. Successful changes are not logged
+ * here: the server announces each one with its own `log` message.
  */
 import { MagCoverage } from './mag-coverage.js';
 import { formatBytes } from './status-bar.js';
+import { withPrefix } from './log-panel.js';
 
 /** @typedef {import('./ws-client.js').BridgeSocket} BridgeSocket */
 /** @typedef {import('./log-panel.js').LogPanel} LogPanel */
@@ -42,7 +44,7 @@ export function normaliseParams(params) {
  * @param {import('./ws-client.js').Reply} reply
  */
 function errorText(reply) {
-  return reply.error ? `${reply.error.code}: ${reply.error.message}` : 'failed';
+  return reply.error ? withPrefix(reply.error.code, reply.error.message) : 'failed';
 }
 
 export class Controls {
@@ -79,7 +81,7 @@ export class Controls {
       button.disabled = false;
       button.classList.remove('busy');
     }
-    if (!reply.ok) this.log.add('error', `${cmd}: ${reply.error?.message ?? 'failed'}`, reply.error?.code);
+    if (!reply.ok) this.log.add('error', withPrefix(cmd, reply.error?.message ?? 'failed'), reply.error?.code);
     return reply;
   }
 
@@ -89,14 +91,10 @@ export class Controls {
       const reply = await this.run(null, 'set_filter', { name });
       if (reply.ok) {
         this.activeFilter = name;
-        this.log.add('info', `filter: ${name}`);
         this.renderParams();
       } else $('filter-select').value = this.activeFilter;
     });
-    $('btn-reset-filter').addEventListener('click', async () => {
-      const reply = await this.run($('btn-reset-filter'), 'reset_filter');
-      if (reply.ok) this.log.add('info', 'filter reset');
-    });
+    $('btn-reset-filter').addEventListener('click', () => this.run($('btn-reset-filter'), 'reset_filter'));
 
     const sendPredict = async () => {
       const enabled = $('predict-on').checked;
@@ -133,9 +131,8 @@ export class Controls {
         btn.classList.toggle('active', starting);
         btn.textContent = starting ? '■ Stop' : '● Record';
         const path = typeof r === 'string' ? r : r?.path;
-        $('record-info').textContent = path ? `${path}${r?.bytes !== undefined ? ' · ' + formatBytes(r.bytes) : ''}` : '';
-        this.log.add('info', `${starting ? 'recording to' : 'recorded'} ${path ?? ''}`);
-      } else $('record-info').textContent = errorText(reply);
+        this.showRecording(path, r?.bytes);
+      } else this.showRecording(null, undefined, errorText(reply));
     });
 
     $('btn-replay-pause').addEventListener('click', async () => {
@@ -216,7 +213,26 @@ export class Controls {
     if (num(result.points)) parts.push(`${result.points} points`);
     if (result.stored === false) parts.push('not stored (no device serial)');
     el.textContent = parts.length ? parts.join(' · ') : 'calibration stored';
-    this.log.add('info', `mag calibration: ${el.textContent}`);
+  }
+
+  /**
+   * The recording note: the file name (the folder elided, full path in the tooltip) and size, so
+   * the Record button keeps its line.
+   * @param {string | null | undefined} path
+   * @param {number | undefined} bytes
+   * @param {string} [error] shown instead when the command failed
+   */
+  showRecording(path, bytes, error) {
+    const el = $('record-info');
+    if (error !== undefined) {
+      el.textContent = error;
+      el.title = error;
+      return;
+    }
+    const size = typeof bytes === 'number' ? ` · ${formatBytes(bytes)}` : '';
+    const slash = path ? path.lastIndexOf('/') : -1;
+    el.textContent = path ? `${slash >= 0 ? '…/' : ''}${path.slice(slash + 1)}${size}` : '';
+    el.title = path ? `${path}${size}` : '';
   }
 
   /** @param {any} hello the `hello` message */
@@ -331,7 +347,7 @@ export class Controls {
       const btn = $('btn-record');
       btn.classList.toggle('active', !!rec.active);
       btn.textContent = rec.active ? '■ Stop' : '● Record';
-      if (rec.active) $('record-info').textContent = `${rec.path ?? ''} · ${formatBytes(rec.bytes ?? 0)}`;
+      if (rec.active) this.showRecording(rec.path, rec.bytes ?? 0);
     }
     const rp = st.replay;
     $('panel-replay').hidden = !rp;

@@ -2,33 +2,63 @@
  * Flatland view: the flatland roll angle (complementary) against gyro-only and accelerometer-only
  * angles (`orientation.flat`), as a dial and a 10 s chart. Samples arrive per message but the
  * chart is redrawn at 10 Hz from a decimated buffer; the dial follows the newest sample.
+ * The angles turn about sensor z with the board upright; the accelerometer angle
+ * atan2(a_x, a_y) is noise when gravity lies along z (board flat), which the `plot` batches' acc
+ * shows: then that angle is hidden and the view says why.
  */
-import { StripChart } from './plots.js';
+import { StripChart, breakWraps } from './plots.js';
 
 const SERIES = [
   { key: 'comp_deg', label: 'complementary', stroke: '#ffffff', width: 2.5 },
   { key: 'gyr_deg', label: 'gyro only', stroke: '#f5b642', width: 1.5 },
   { key: 'acc_deg', label: 'accel only', stroke: '#4fd6c8', width: 1.5 },
 ];
+const ACC = SERIES.findIndex((s) => s.key === 'acc_deg');
 /** Chart resolution: at most one point per this much device time, s. */
 const MIN_DT_S = 0.01;
 const U32 = 2 ** 32;
+/**
+ * Board flat when the in-plane part of gravity, √(a_x² + a_y²)/|a|, drops below FLAT_ENTER
+ * (within ~14.5° of z: the angle's noise is then tens of degrees) and upright again above
+ * FLAT_LEAVE (~20.5°); the gap between them stops the state flickering.
+ */
+export const FLAT_ENTER = 0.25;
+export const FLAT_LEAVE = 0.35;
+/** Below this |a|, m/s², there is no gravity to judge by (free fall, no data): state kept. */
+const MIN_ACC = 2;
+
+/**
+ * Whether the board lies flat, from one accelerometer sample, with hysteresis.
+ * @param {number} ax m/s²
+ * @param {number} ay m/s²
+ * @param {number} az m/s²
+ * @param {boolean} wasFlat the previous state
+ */
+export function isBoardFlat(ax, ay, az, wasFlat) {
+  const norm = Math.hypot(ax, ay, az);
+  if (!(norm >= MIN_ACC)) return wasFlat;
+  return Math.hypot(ax, ay) / norm < (wasFlat ? FLAT_LEAVE : FLAT_ENTER);
+}
 
 export class FlatlandView {
   /**
    * @param {HTMLCanvasElement} dial
    * @param {HTMLElement} plotHost
    * @param {HTMLElement} legend
+   * @param {HTMLElement} flatState the "board is flat" notice
    */
-  constructor(dial, plotHost, legend) {
+  constructor(dial, plotHost, legend, flatState) {
     this.dial = dial;
     this.legend = legend;
+    this.flatState = flatState;
+    /** Board lying flat (gravity along z): the accelerometer angle is undefined. */
+    this.flat = false;
     this.chart = new StripChart(plotHost, 'Flatland roll  °', SERIES, { range: [-180, 180] });
     /** @type {{gyr_deg: number, acc_deg: number, comp_deg: number} | null} */
     this.latest = null;
     /** @type {number[]} */
     this.pt = [];
-    /** @type {number[][]} */
+    /** @type {(number | null)[][]} */
     this.pc = SERIES.map(() => []);
     this.lastTus = -1;
     this.wraps = 0;
@@ -62,16 +92,34 @@ export class FlatlandView {
     SERIES.forEach((s, i) => this.pc[i].push(f[s.key]));
   }
 
-  /** Moves buffered points to the chart and redraws it (10 Hz). */
-  flush() {
+  /**
+   * Judges flat/upright from a `plot` batch's newest acc sample, moves buffered points to the
+   * chart (the accelerometer angle as a gap while flat) and redraws it (10 Hz).
+   * @param {any} plot a `plot` message
+   */
+  flush(plot) {
+    const acc = plot?.acc;
+    const n = Array.isArray(acc) && Array.isArray(acc[0]) ? acc[0].length : 0;
+    if (n > 0 && [0, 1, 2].every((k) => typeof acc[k]?.[n - 1] === 'number')) {
+      this.flat = isBoardFlat(acc[0][n - 1], acc[1][n - 1], acc[2][n - 1], this.flat);
+    }
+    if (this.flatState.hidden === this.flat) this.flatState.hidden = !this.flat;
     if (this.pt.length) {
+      if (this.flat) this.pc[ACC].fill(null);
       this.chart.append(this.pt, this.pc);
+      breakWraps(this.chart);
       this.pt = [];
       this.pc = SERIES.map(() => []);
     }
     this.chart.redraw();
     const f = this.latest;
-    if (f) SERIES.forEach((s, i) => (this.legendSpans[i].textContent = `${f[s.key].toFixed(1)}°`));
+    if (!f) return;
+    SERIES.forEach((s, i) => {
+      const span = this.legendSpans[i];
+      const undef = i === ACC && this.flat;
+      span.textContent = undef ? 'undefined (board flat)' : `${f[s.key].toFixed(1)}°`;
+      span.classList.toggle('undefined', undef);
+    });
   }
 
   /** Draws the dial with one needle per angle (display rate; cheap 2D canvas). */
@@ -107,6 +155,7 @@ export class FlatlandView {
     }
     if (this.latest) {
       for (let i = SERIES.length - 1; i >= 0; i--) {
+        if (i === ACC && this.flat) continue;
         const s = SERIES[i];
         const a = (this.latest[s.key] * Math.PI) / 180;
         ctx.strokeStyle = s.stroke;
@@ -120,6 +169,11 @@ export class FlatlandView {
       ctx.fillStyle = '#ffffff';
       ctx.font = '600 20px ui-monospace, monospace';
       ctx.fillText(`${this.latest.comp_deg.toFixed(1)}°`, 0, r * 0.45);
+      if (this.flat) {
+        ctx.fillStyle = '#f5b642';
+        ctx.font = '12px system-ui, sans-serif';
+        ctx.fillText('board flat: no accel angle', 0, r * 0.45 + 24);
+      }
     } else {
       ctx.fillText('no flatland data from the server', 0, r * 0.45);
     }

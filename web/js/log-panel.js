@@ -11,7 +11,7 @@ export class LogPanel {
   /**
    * @param {'info' | 'warn' | 'error'} level
    * @param {string} message
-   * @param {string} [code] error code, shown in front of the message
+   * @param {string} [code] error code, shown in front of the message unless it already starts with it
    */
   add(level, message, code) {
     const li = document.createElement('li');
@@ -19,8 +19,18 @@ export class LogPanel {
     const t = document.createElement('span');
     t.className = 't';
     t.textContent = new Date().toLocaleTimeString([], { hour12: false });
-    li.append(t, code ? `${code}: ${message}` : message);
+    li.append(t, withPrefix(code, message));
     this.list.prepend(li);
     while (this.list.childElementCount > MAX_ENTRIES) this.list.lastElementChild?.remove();
   }
+}
+
+/**
+ * `prefix: message`, unless the message already starts with that prefix (server messages often
+ * carry their own code or command name).
+ * @param {string | undefined} prefix
+ * @param {string} message
+ */
+export function withPrefix(prefix, message) {
+  return prefix && !message.startsWith(`${prefix}: `) ? `${prefix}: ${message}` : message;
 }

@@ -19,9 +19,10 @@ import { CompareView } from './compare-view.js';
 import { FlatlandView } from './flatland-view.js';
 
 const HEAD_POS = new THREE.Vector3(0, 1.05, 0);
-const CAMERA_START = new THREE.Vector3(2.5, 2.1, 3.1);
+/** Start camera: far enough back that all four compass letters stay clear of the overlays. */
+const CAMERA_START = new THREE.Vector3(2.6, 2.3, 3.3);
 /** Orbit target, a little below the head so the floor axes stay in view. */
-const TARGET = new THREE.Vector3(0, 0.85, 0);
+const TARGET = new THREE.Vector3(0, 0.8, 0);
 /** Readouts and labels refresh period, ms (text changes faster than this are unreadable). */
 const TEXT_PERIOD_MS = 100;
 
@@ -56,6 +57,7 @@ const qScratch = [0, 0, 0, 1];
 /** Test hook (test/web/*.test.ts reads it; cheap to keep). */
 const hook = {
   /** @type {any} */ lastMessage: null,
+  /** @type {any} */ lastPlot: null,
   /** @type {any} */ hello: null,
   /** @type {any} */ status: null,
   /** [x, y, z, w] last set on the head. */
@@ -71,6 +73,19 @@ const hook = {
     leftEar: new THREE.Vector3(...MODEL_AXES.leftEar).applyQuaternion(head.quaternion).toArray(),
     top: new THREE.Vector3(...MODEL_AXES.top).applyQuaternion(head.quaternion).toArray(),
   }),
+  /** Page coordinates, CSS px, of the compass letters' centres as drawn now. */
+  compassLabels: () => {
+    const r = renderer.domElement.getBoundingClientRect();
+    /** @type {Record<string, number[]>} */
+    const out = {};
+    for (const t of ['E', 'N', 'W', 'S']) {
+      const label = scene.getObjectByName(`label-${t}`);
+      if (!label) continue;
+      const p = label.getWorldPosition(new THREE.Vector3()).project(camera);
+      out[t] = [r.left + ((p.x + 1) / 2) * r.width, r.top + ((1 - p.y) / 2) * r.height];
+    }
+    return out;
+  },
   /** Camera position and orbit target, three.js world. */
   camera: () => ({ position: camera.position.toArray(), target: orbit.target.toArray(), head: HEAD_POS.toArray() }),
   /** [x, y, z, w] recenter offset in use. */
@@ -128,6 +143,7 @@ function init() {
     /** @type {HTMLCanvasElement} */ (document.getElementById('flat-dial')),
     /** @type {HTMLElement} */ (document.getElementById('flat-plot')),
     /** @type {HTMLElement} */ (document.getElementById('flat-legend')),
+    /** @type {HTMLElement} */ (document.getElementById('flat-state')),
   );
 
   socket = new BridgeSocket(bridgeUrl(), { onMessage, onState });
@@ -186,6 +202,12 @@ function setView(next) {
   /** @type {HTMLElement} */ (document.querySelector('.view-buttons')).hidden = next === 'flatland';
   // Compare cells carry their own readouts; flatland has its legend.
   /** @type {HTMLElement} */ (document.getElementById('readouts')).hidden = next !== 'head';
+  // Over the 3D views the log floats top right; flatland fills the viewport, so the log moves
+  // into its dial column instead of covering the chart.
+  const logPanel = /** @type {HTMLElement} */ (document.getElementById('log-panel'));
+  const home = next === 'flatland' ? document.getElementById('flat-dial-column') : document.getElementById('viewport');
+  if (home && logPanel.parentElement !== home) home.append(logPanel);
+  logPanel.classList.toggle('docked', next === 'flatland');
   if (next !== 'compare') compareView.clearLabels();
   latestDrawn = false;
 }
@@ -226,9 +248,10 @@ function onMessage(msg) {
       break;
     case 'plot':
       hook.plots++;
+      hook.lastPlot = msg;
       plots.push(msg);
       controls.notePlot(msg);
-      flatland.flush();
+      flatland.flush(msg);
       break;
     case 'status':
       hook.status = msg;

@@ -16,6 +16,26 @@ export const XYZ = [
 
 /** @typedef {{ label: string, stroke: string, width?: number, dash?: number[] }} SeriesDef */
 
+/**
+ * y-axis width, CSS px, that fits its widest tick label (e.g. "-0.005") plus tick and gap, so
+ * labels never clip at the chart's left edge. uPlot calls it per layout cycle; later cycles keep
+ * the first answer so the layout converges.
+ * @param {uPlot} u
+ * @param {string[] | null} values
+ * @param {number} axisIdx
+ * @param {number} cycleNum
+ */
+function fitLabels(u, values, axisIdx, cycleNum) {
+  const axis = /** @type {any} */ (u.axes[axisIdx]);
+  if (cycleNum > 1 && axis._size) return axis._size;
+  let width = 0;
+  if (values) {
+    u.ctx.font = axis.font[0];
+    for (const v of values) width = Math.max(width, u.ctx.measureText(String(v)).width);
+  }
+  return Math.max(36, Math.ceil(width / devicePixelRatio + axis.ticks.size + axis.gap + 4));
+}
+
 export class StripChart {
   /**
    * @param {HTMLElement} host
@@ -45,7 +65,7 @@ export class StripChart {
         },
         axes: [
           { ...AXIS, values: (_u, vals) => vals.map((v) => `${(v - this.latest()).toFixed(0)} s`) },
-          { ...AXIS, size: 44 },
+          { ...AXIS, size: fitLabels },
         ],
         series: [{}, ...series.map((s) => ({ label: s.label, stroke: s.stroke, width: s.width ?? 1.25, dash: s.dash, points: { show: false } }))],
       },
@@ -105,18 +125,25 @@ export class StripChart {
   }
 }
 
+/** Width of the gap drawn at a wrap, CSS px. */
+const WRAP_GAP_PX = 3;
+
 /**
  * Angles jump when they wrap at ±180° (a decimated point may land half-way); a point more than
- * 90° from its neighbour (9000 °/s at 100 points/s: not head motion) becomes a gap, so the chart
- * does not draw a vertical line across.
+ * 90° from its neighbour (9000 °/s at 100 points/s: not head motion) ends a gap, so the chart
+ * does not draw a vertical line across. uPlot merges the points of one pixel column into a
+ * min–max line and clips only gaps wider than that, so the gap is made WRAP_GAP_PX wide.
  * @param {StripChart} chart
  */
-function breakWraps(chart) {
+export function breakWraps(chart) {
+  const gapS = (WRAP_GAP_PX * WINDOW_S) / Math.max(60, chart.host.clientWidth);
+  const t = chart.t;
   for (const c of chart.cols) {
     for (let i = 1; i < c.length; i++) {
       const a = c[i - 1];
       const b = c[i];
-      if (a !== null && b !== null && Math.abs(b - a) > 90) c[i] = null;
+      if (a === null || b === null || Math.abs(b - a) <= 90) continue;
+      for (let k = i; k >= 0 && t[i] - t[k] < gapS; k--) c[k] = null;
     }
   }
 }

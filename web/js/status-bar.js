@@ -24,11 +24,14 @@ function set(c, text, tone = '') {
   if (c.el.className !== cls) c.el.className = cls;
 }
 
-/** Formats a byte count. */
+/**
+ * Formats a byte count in binary units (KiB = 1024 B, MiB = 1024 KiB).
+ * @param {number} n bytes
+ */
 export function formatBytes(n) {
   if (n < 1024) return `${n} B`;
-  if (n < 1024 * 1024) return `${(n / 1024).toFixed(1)} kB`;
-  return `${(n / 1024 / 1024).toFixed(1)} MB`;
+  if (n < 1024 * 1024) return `${(n / 1024).toFixed(1)} KiB`;
+  return `${(n / 1024 / 1024).toFixed(1)} MiB`;
 }
 
 export class StatusBar {
