@@ -1,6 +1,7 @@
 /** Builds the `status` message of docs/websocket.md from a snapshot of the pipeline. */
 import type { SourceStatus } from '../sources/byte-source.js';
 import type { InfoFrame } from '../protocol/frames.js';
+import type { DecoderCounters } from '../protocol/frame-decoder.js';
 import type { SessionCounters } from './device-session.js';
 import type { RecordingState } from './recorder.js';
 import type { ReplayState } from './replay-control.js';
@@ -28,15 +29,7 @@ export interface StatusMessage {
   stream: 'binary' | 'text' | null;
   device: Omit<InfoFrame, 'kind'> | null;
   rate_hz: number;
-  counters: {
-    bytes: number;
-    frames: number;
-    samples: number;
-    crc_errors: number;
-    resyncs: number;
-    bad_frames: number;
-    lost: number;
-    resets: number;
+  counters: DecoderCounters & {
     /** Device clock steps replaced by the nominal period (IMU_ERR_TIME_JUMP). */
     time_jumps: number;
     dropped_messages: number;
