@@ -7,6 +7,9 @@
  * decoder; seq → t_host_ms is the same for all clients. When a message with seq s arrives at a
  * client at time a, the newest seq the server had decoded by then is N(a) = max{seq : t_host_ms ≤ a};
  * its lag is N(a) − s frames (0 = the client is up to date). Same machine clock on both sides.
+ * That figure includes stalls of this measuring process (all clients at once), so it is printed,
+ * and measured alone by `npm run bench`; the test asserts what a stall cannot fake: how far each
+ * client is behind the first client that got the same sample ("behind", in frames of 10 ms).
  */
 import { describe, it, expect, onTestFinished } from 'vitest';
 import { spawn } from 'node:child_process';
@@ -93,14 +96,21 @@ describe('100 clients at 100 Hz', () => {
       return best;
     };
     const lags: number[] = [];
+    const firstAt = new Map<number, number>();
+    for (const list of arrivals) for (const x of list) firstAt.set(x.seq, Math.min(firstAt.get(x.seq) ?? Infinity, x.at));
+    const behind: number[] = [];
     let minCount = Infinity;
     for (const list of arrivals) {
       minCount = Math.min(minCount, list.length);
       for (let i = 0; i < list.length; i++) {
         if (i > 0) expect(list[i].seq).toBeGreaterThan(list[i - 1].seq);
         lags.push(newestAt(list[i].at) - list[i].seq);
+        behind.push((list[i].at - firstAt.get(list[i].seq)!) / 10);
       }
     }
+    behind.sort((a, b) => a - b);
+    const behindP99 = behind[Math.floor(0.99 * (behind.length - 1))];
+    const behindMean = behind.reduce((a, b) => a + b, 0) / behind.length;
     lags.sort((a, b) => a - b);
     const maxLag = lags[lags.length - 1];
     const p99 = lags[Math.floor(0.99 * (lags.length - 1))];
@@ -109,17 +119,15 @@ describe('100 clients at 100 Hz', () => {
     const growthMb = (after.rss - before.rss) / 2 ** 20;
     console.log(
       `${CLIENTS} clients × ${produced} samples in ${RUN_MS} ms: lag max ${maxLag} / p99 ${p99} / mean ${mean.toFixed(3)} frames, ` +
+        `behind the first client p99 ${behindP99.toFixed(2)} / mean ${behindMean.toFixed(3)} frames, ` +
         `fewest received ${minCount}, dropped ${after.counters.dropped_messages}, rss ${(before.rss / 2 ** 20).toFixed(0)} → ${(after.rss / 2 ** 20).toFixed(0)} MB`,
     );
     expect(produced).toBeGreaterThan(0.8 * (RUN_MS / 10));
     // Newest-wins may skip a message for a congested client, but none may fall far behind.
     expect(minCount).toBeGreaterThan(0.9 * produced);
-    // The lag includes this process's own event-loop stalls (other test files run beside it on a
-    // shared machine): alone it is 0, beside the suite p99 reaches 4. Allow such stalls (the
-    // figure itself is `npm run bench`'s), not a client falling steadily behind.
-    expect(mean).toBeLessThan(2);
-    expect(p99).toBeLessThanOrEqual(10);
-    expect(maxLag).toBeLessThanOrEqual(50);
+    // No client falls behind the others: a queue building up for one client would show here.
+    expect(behindMean).toBeLessThan(1);
+    expect(behindP99).toBeLessThanOrEqual(5);
     expect(growthMb).toBeLessThan(50);
     expect(after.rss).toBeLessThan(400 * 2 ** 20);
   }, 20_000);
