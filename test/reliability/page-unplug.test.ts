@@ -9,14 +9,17 @@ import { launchChromium } from '../web/chromium.js';
 import { PtyDevice, infoFrame, sampleBytes } from './pty-device.js';
 import { startServe } from './serve-process.js';
 
-/** Writes 10 samples every 10 ms (1 kHz) until stopped; write errors of a vanished pty end it. */
+/**
+ * Writes 10 samples every 10 ms (1 kHz) and, like the firmware, an info frame every second (the
+ * bridge may open the port after the first one), until stopped; write errors of a vanished pty end it.
+ */
 function stream(dev: PtyDevice, first: number): { stop(): Promise<number> } {
   let seq = first;
   let running = true;
   const done = (async () => {
-    await dev.write(infoFrame()).catch(() => undefined);
     while (running) {
       const parts: Buffer[] = [];
+      if ((seq - first) % 1000 === 0) parts.push(infoFrame());
       for (let i = 0; i < 10; i++) parts.push(sampleBytes(seq++));
       try {
         await dev.write(Buffer.concat(parts));
