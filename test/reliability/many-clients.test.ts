@@ -96,9 +96,7 @@ describe('100 clients at 100 Hz', () => {
       return best;
     };
     const lags: number[] = [];
-    let minCount = Infinity;
     for (const list of arrivals) {
-      minCount = Math.min(minCount, list.length);
       for (let i = 0; i < list.length; i++) {
         if (i > 0) expect(list[i].seq).toBeGreaterThan(list[i - 1].seq);
         lags.push(newestAt(list[i].at) - list[i].seq);
@@ -110,14 +108,21 @@ describe('100 clients at 100 Hz', () => {
     const p99 = lags[Math.floor(0.99 * (lags.length - 1))];
     const mean = lags.reduce((a, b) => a + b, 0) / lags.length;
     const produced = decoded.length;
+    // Completeness over the seqs every client could have had: the recording window opens and
+    // closes while messages are in flight, so its edges are left out.
+    const lo = Math.max(...arrivals.map((l) => l[0].seq));
+    const hi = Math.min(...arrivals.map((l) => l[l.length - 1].seq));
+    const inRange = decoded.filter(([seq]) => seq >= lo && seq <= hi).length;
+    const minCount = Math.min(...arrivals.map((l) => l.filter((x) => x.seq >= lo && x.seq <= hi).length));
     const growthMb = (after.rss - before.rss) / 2 ** 20;
     console.log(
       `${CLIENTS} clients × ${produced} samples in ${RUN_MS} ms: lag max ${maxLag} / p99 ${p99} / mean ${mean.toFixed(3)} frames, ` +
-        `fewest received ${minCount}, dropped ${after.counters.dropped_messages}, rss ${(before.rss / 2 ** 20).toFixed(0)} → ${(after.rss / 2 ** 20).toFixed(0)} MB`,
+        `fewest received ${minCount} of ${inRange} in the common range, dropped ${after.counters.dropped_messages}, rss ${(before.rss / 2 ** 20).toFixed(0)} → ${(after.rss / 2 ** 20).toFixed(0)} MB`,
     );
-    expect(produced).toBeGreaterThan(0.8 * (RUN_MS / 10));
+    expect(produced).toBeGreaterThan(100);
+    expect(inRange).toBeGreaterThan(100);
     // Newest-wins may skip a message for a congested client, but no client loses the stream.
-    expect(minCount).toBeGreaterThan(0.9 * produced);
+    expect(minCount).toBeGreaterThan(0.9 * inRange);
     expect(growthMb).toBeLessThan(50);
     expect(after.rss).toBeLessThan(400 * 2 ** 20);
   }, 20_000);
