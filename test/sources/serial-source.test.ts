@@ -6,6 +6,9 @@ import type { SourceStatus } from '../../server/src/sources/byte-source.js';
 import type { RawPortInfo } from '../../server/src/sources/port-finder.js';
 import { openPtyPair } from '../helpers/pty.js';
 import { ImuError } from '../../server/src/errors.js';
+import { mkdirSync, mkdtempSync, realpathSync, rmSync, symlinkSync, writeFileSync } from 'node:fs';
+import { tmpdir } from 'node:os';
+import { basename, join } from 'node:path';
 
 const sources: SerialSource[] = [];
 const devices: SerialPort[] = [];
@@ -165,6 +168,32 @@ describe('SerialSource on a socat pseudo-terminal', () => {
     await src.stop();
     expect(src.status().state).toBe('closed');
     await src.stop();
+  });
+
+  it('learns the USB serial number behind an explicit --port path from sysfs', async () => {
+    const pair = await openPtyPair();
+    // A fake sysfs in which the pty's tty is a USB CDC device with a serial number.
+    const sys = mkdtempSync(join(tmpdir(), 'imu-sys-'));
+    const usb = join(sys, 'devices', 'usb1', '1-1');
+    mkdirSync(join(usb, '1-1:1.0'), { recursive: true });
+    writeFileSync(join(usb, 'idVendor'), '16c0\n');
+    writeFileSync(join(usb, 'idProduct'), '0483\n');
+    writeFileSync(join(usb, 'serial'), '1234560\n');
+    const tty = join(sys, 'class', 'tty', basename(realpathSync(pair.a)));
+    mkdirSync(tty, { recursive: true });
+    symlinkSync(join(usb, '1-1:1.0'), join(tty, 'device'));
+    try {
+      const src = track(new SerialSource({ path: pair.a, silenceTimeoutMs: 0, sysRoot: sys }));
+      src.start();
+      const st = await waitStatus(src, (x) => x.state === 'open');
+      expect(st.serialNumber).toBe('1234560');
+      await src.stop(); // the port is locked while open
+      const plain = track(new SerialSource({ path: pair.a, silenceTimeoutMs: 0, sysRoot: join(sys, 'none') }));
+      plain.start();
+      expect((await waitStatus(plain, (x) => x.state === 'open')).serialNumber).toBeUndefined();
+    } finally {
+      rmSync(sys, { recursive: true, force: true });
+    }
   });
 
   it('finds the device again by its USB serial number under a new path', async () => {

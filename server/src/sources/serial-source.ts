@@ -6,6 +6,7 @@
  * received, never buffered.
  */
 import { EventEmitter } from 'node:events';
+import { realpathSync } from 'node:fs';
 import { stat } from 'node:fs/promises';
 import { performance } from 'node:perf_hooks';
 import { SerialPort } from 'serialport';
@@ -18,6 +19,7 @@ import {
   listPorts,
   type PortLister,
 } from './port-finder.js';
+import { sysfsPortInfo } from './sysfs-usb.js';
 
 /** Options of {@link SerialSource}. */
 export interface SerialSourceOptions {
@@ -45,6 +47,8 @@ export interface SerialSourceOptions {
   maxWriteQueueBytes: number;
   /** Port lister for lookups by serial number; default `SerialPort.list` (tests inject one). */
   lister?: PortLister;
+  /** Where sysfs is, to read the USB serial number behind an explicit `path`; default `/sys` (tests point it elsewhere). */
+  sysRoot: string;
 }
 
 /** Defaults of {@link SerialSourceOptions}. */
@@ -54,6 +58,7 @@ export const DEFAULT_SERIAL_SOURCE_OPTIONS: Readonly<SerialSourceOptions> = Obje
   reconnect: Object.freeze({ initialMs: 250, maxMs: 5000 }),
   presenceCheckMs: 250,
   maxWriteQueueBytes: 4096,
+  sysRoot: '/sys',
 });
 
 /** OS errors that a retry will not fix without the user (state `error` instead of `waiting`). */
@@ -127,6 +132,7 @@ export class SerialSource extends EventEmitter implements ByteSource {
       'maxWriteQueueBytes',
       `must be a positive integer, got ${o.maxWriteQueueBytes}`,
     );
+    checkOption(typeof o.sysRoot === 'string' && o.sysRoot !== '', 'sysRoot', 'must be a non-empty string');
     this.options = o;
     this.current = {
       kind: 'serial',
@@ -252,8 +258,25 @@ export class SerialSource extends EventEmitter implements ByteSource {
       this.lastDataMs = performance.now();
       this.armSilenceTimer(gen);
       void this.startPresenceCheck(gen, path);
+      if (this.current.serialNumber === undefined) this.learnSerialNumber(path);
       this.setStatus('open');
     });
+  }
+
+  /**
+   * Reads the USB serial number behind an explicitly given path (a symlink such as
+   * /dev/serial/by-id/… is resolved), so the device's calibration can be stored and the device
+   * found again if it comes back under another path. Not USB (a pty, a UART): nothing changes.
+   */
+  private learnSerialNumber(path: string): void {
+    let real: string;
+    try {
+      real = realpathSync(path);
+    } catch {
+      return;
+    }
+    const serialNumber = sysfsPortInfo(real, this.options.sysRoot).serialNumber;
+    if (serialNumber !== undefined) this.current.serialNumber = serialNumber;
   }
 
   /** The open port closed or failed under us (unplug, I/O error). */
