@@ -8,6 +8,9 @@ import type { Page } from 'playwright-core';
 import { launchChromium, type BrowserSession } from './chromium.js';
 import { replayDump, startBridgeProcess, type BridgeProcess } from './bridge-process.js';
 import { enuQuatToThree, enuVecToThree } from '../../web/js/frame-mapping.js';
+
+/** DOM text follows the server's replies asynchronously: assertions on it retry this long. */
+const POLL = { timeout: 5_000, interval: 50 };
 import { quatRotate, type Quat } from '../../server/src/math/quat.js';
 
 /** Replay fast: at 10× the bundled trial's motion starts within seconds and loops. */
@@ -149,7 +152,7 @@ describe('page against serve --replay', () => {
 
   it('hello and status fill the instruments (source, rate, filters)', async () => {
     await waitHook((h) => h.status !== null && h.hello !== null);
-    expect(await page.textContent('#st-source .v')).toContain('replay');
+    await expect.poll(() => page.textContent('#st-source .v'), POLL).toContain('replay');
     await waitHook(() => /Hz/.test(document.querySelector('#st-rate .v')?.textContent ?? ''));
     const options = await page.$$eval('#filter-select option', (os) => os.map((o) => (o as HTMLOptionElement).value));
     expect(options).toContain('vqf');
@@ -213,10 +216,10 @@ describe('page against serve --replay', () => {
     const s1 = await hook((h) => h.lastMessage.seq);
     await page.waitForTimeout(800);
     expect(await hook((h) => h.lastMessage.seq)).toBe(s1);
-    expect(await page.textContent('#btn-replay-pause')).toContain('Resume');
+    await expect.poll(() => page.textContent('#btn-replay-pause'), POLL).toContain('Resume');
     await page.click('#btn-replay-pause');
     await waitHook((h, s) => h.lastMessage.seq !== s, s1);
-    expect(await page.textContent('#btn-replay-pause')).toContain('Pause');
+    await expect.poll(() => page.textContent('#btn-replay-pause'), POLL).toContain('Pause');
   });
 
   it('Recenter turns the head about Up until its nose faces the camera; Reset view undoes it', async () => {
@@ -261,7 +264,7 @@ describe('page against serve --replay', () => {
   it('recording: Record starts a dump on the server, Stop ends it and shows the file', async () => {
     await page.click('#btn-record');
     await waitHook((h) => h.status?.recording.active === true && h.status.recording.bytes > 0);
-    expect(await page.textContent('#st-rec .v')).toMatch(/^REC /);
+    await expect.poll(() => page.textContent('#st-rec .v'), POLL).toMatch(/^REC /);
     await page.click('#btn-record');
     await waitHook((h) => h.status?.recording.active === false);
     await waitHook(() => /recording stopped: .* \(\d+ bytes\)/.test(document.querySelector('#log')?.textContent ?? ''));
@@ -273,9 +276,9 @@ describe('page against serve --replay', () => {
     // File name and size in binary units; the full path in the tooltip.
     const n = Number(bytes);
     const size = n < 1024 ? `${n} B` : n < 1024 ** 2 ? `${(n / 1024).toFixed(1)} KiB` : `${(n / 1024 ** 2).toFixed(1)} MiB`;
-    expect(await page.textContent('#record-info')).toBe(`…/${path.slice(path.lastIndexOf('/') + 1)} · ${size}`);
-    expect(await page.getAttribute('#record-info', 'title')).toBe(`${path} · ${size}`);
-    expect(await page.textContent('#btn-record')).toContain('Record');
+    await expect.poll(() => page.textContent('#record-info'), POLL).toBe(`…/${path.slice(path.lastIndexOf('/') + 1)} · ${size}`);
+    await expect.poll(() => page.getAttribute('#record-info', 'title'), POLL).toBe(`${path} · ${size}`);
+    await expect.poll(() => page.textContent('#btn-record'), POLL).toContain('Record');
     // The button keeps one line: as tall as the single-line bias button.
     const h = await page.$$eval('#btn-record, #btn-bias', (els) => els.map((e) => e.getBoundingClientRect().height));
     expect(Math.abs(h[0] - h[1])).toBeLessThan(1);
@@ -286,7 +289,7 @@ describe('page against serve --replay', () => {
     try {
       await waitHook(() => (document.querySelector('#flat-legend')?.textContent ?? '').includes('°'));
       expect(await page.$eval('#flatland', (e) => getComputedStyle(e).backgroundColor)).toMatch(/^rgb\(/);
-      expect(await page.textContent('#flat-hint')).toMatch(/upright.*z axis/);
+      await expect.poll(() => page.textContent('#flat-hint'), POLL).toMatch(/upright.*z axis/);
       const others = ['#log-panel', '#view-tabs', '.view-buttons', '#readouts', '#flat-hint', '#flat-state', '#flat-dial', '#overlay-msg'];
       const b = await boxes(['#flat-legend', '#flat-plot', ...others]);
       expect(b['#log-panel']).toBeDefined();
@@ -334,14 +337,14 @@ describe('page against serve --replay', () => {
   it('magnetometer calibration: collects with a coverage map, then shows the fit or its error', async () => {
     await page.click('#btn-magcal');
     await waitHook((h) => (h.status?.calibration?.magCalPoints ?? 0) > 50);
-    expect(await page.textContent('#btn-magcal')).toContain('Stop');
+    await expect.poll(() => page.textContent('#btn-magcal'), POLL).toContain('Stop');
     await waitHook(() => /%/.test(document.querySelector('#magcal-coverage-v')?.textContent ?? ''));
     await page.click('#btn-magcal');
     await waitHook(() => (document.querySelector('#magcal-fit')?.textContent ?? '') !== '');
     const fit = await page.textContent('#magcal-fit');
     // A slow-rotation trial may not cover enough directions: then the server's error is shown.
     expect(fit).toMatch(/residual .* µT rms|IMU_ERR_CALIBRATION/);
-    expect(await page.textContent('#btn-magcal')).toBe('Start');
+    await expect.poll(() => page.textContent('#btn-magcal'), POLL).toBe('Start');
   });
 
   it('a rejected command shows its error in the log panel', async () => {
@@ -364,13 +367,13 @@ describe('page against serve --replay', () => {
     const opens = await hook((h) => h.opens);
     await bridge.stop();
     await waitHook((h) => h.connected === false);
-    expect(await page.textContent('#st-conn .v')).toMatch(/offline|reconnecting/);
+    await expect.poll(() => page.textContent('#st-conn .v'), POLL).toMatch(/offline|reconnecting/);
     bridge = await startBridgeProcess(dump, port, SERVE_ARGS);
     // At least one new open (an attempt during the server's start-up may be refused first).
     await waitHook((h, o) => h.connected && h.opens > o, opens);
     const n = await hook((h) => h.orientations);
     await waitHook((h, k) => h.orientations > k + 10, n);
-    expect(await page.textContent('#st-conn .v')).toBe('connected');
+    await expect.poll(() => page.textContent('#st-conn .v'), POLL).toBe('connected');
     expect(browser.errors.filter((e) => !/WebSocket|ERR_CONNECTION_REFUSED/.test(e))).toEqual([]);
   });
 });
