@@ -79,6 +79,13 @@ describe('100 clients at 100 Hz', () => {
     expect(before.clients).toBe(CLIENTS);
     recording = true;
     await new Promise((r) => setTimeout(r, RUN_MS));
+    // The window ends at the newest sample stamped by now; messages still in flight (a starved
+    // process) are waited for, so completeness does not depend on when this process runs.
+    const endMs = Date.now();
+    const hi = Math.max(...[...hostMs].filter(([, t]) => t <= endMs).map(([seq]) => seq));
+    for (let waited = 0; waited < 10_000 && arrivals.some((l) => (l.at(-1)?.seq ?? -1) < hi); waited += 50) {
+      await new Promise((r) => setTimeout(r, 50));
+    }
     recording = false;
     const after = await mem();
 
@@ -108,16 +115,15 @@ describe('100 clients at 100 Hz', () => {
     const p99 = lags[Math.floor(0.99 * (lags.length - 1))];
     const mean = lags.reduce((a, b) => a + b, 0) / lags.length;
     const produced = decoded.length;
-    // Completeness over the seqs every client could have had: the recording window opens and
-    // closes while messages are in flight, so its edges are left out.
+    // Completeness over the seqs every client could have had: from the first seq all clients saw
+    // (the window opens while messages are in flight) to the newest one stamped when it closed.
     const lo = Math.max(...arrivals.map((l) => l[0].seq));
-    const hi = Math.min(...arrivals.map((l) => l[l.length - 1].seq));
     const inRange = decoded.filter(([seq]) => seq >= lo && seq <= hi).length;
     const minCount = Math.min(...arrivals.map((l) => l.filter((x) => x.seq >= lo && x.seq <= hi).length));
     const growthMb = (after.rss - before.rss) / 2 ** 20;
     console.log(
       `${CLIENTS} clients × ${produced} samples in ${RUN_MS} ms: lag max ${maxLag} / p99 ${p99} / mean ${mean.toFixed(3)} frames, ` +
-        `fewest received ${minCount} of ${inRange} in the common range, dropped ${after.counters.dropped_messages}, rss ${(before.rss / 2 ** 20).toFixed(0)} → ${(after.rss / 2 ** 20).toFixed(0)} MB`,
+        `fewest received ${minCount} of ${inRange} in the window, dropped ${after.counters.dropped_messages}, rss ${(before.rss / 2 ** 20).toFixed(0)} → ${(after.rss / 2 ** 20).toFixed(0)} MB`,
     );
     expect(produced).toBeGreaterThan(100);
     expect(inRange).toBeGreaterThan(100);
