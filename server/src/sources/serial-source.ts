@@ -6,7 +6,7 @@
  * received, never buffered.
  */
 import { EventEmitter } from 'node:events';
-import { realpathSync } from 'node:fs';
+import { realpathSync, statSync } from 'node:fs';
 import { stat } from 'node:fs/promises';
 import { performance } from 'node:perf_hooks';
 import { SerialPort } from 'serialport';
@@ -257,7 +257,7 @@ export class SerialSource extends EventEmitter implements ByteSource {
       this.attempt = 0;
       this.lastDataMs = performance.now();
       this.armSilenceTimer(gen);
-      void this.startPresenceCheck(gen, path);
+      this.startPresenceCheck(gen, path);
       if (this.current.serialNumber === undefined) this.learnSerialNumber(path);
       this.setStatus('open');
     });
@@ -328,12 +328,14 @@ export class SerialSource extends EventEmitter implements ByteSource {
   }
 
   /** Polls the device node: gone, or a different device behind the path, means unplugged. */
-  private async startPresenceCheck(gen: number, path: string): Promise<void> {
+  private startPresenceCheck(gen: number, path: string): void {
     const every = this.options.presenceCheckMs;
     if (every === 0) return;
     let rdev: number;
     try {
-      rdev = (await stat(path)).rdev;
+      // Synchronously, in the open callback: an unplug right after the open must not be mistaken
+      // for a path without a device node.
+      rdev = statSync(path).rdev;
     } catch {
       return; // not a file system path (Windows COM ports): rely on the binding and the watchdog
     }
