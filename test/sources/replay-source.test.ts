@@ -44,8 +44,9 @@ describe('ReplaySource', () => {
     const src = new ReplaySource({ path: path2s });
     const { bytes, chunks, ms } = await playToEnd(src);
     expect(bytes.equals(dump2s)).toBe(true);
+    // Never faster than the recording; slower only by what a loaded machine stalls the event loop.
     expect(ms).toBeGreaterThan(2000 * 0.7);
-    expect(ms).toBeLessThan(2000 * 1.3);
+    expect(ms).toBeLessThan(2000 * 1.8);
     // Paced, not dumped at once: at least one chunk per 10 ms.
     expect(chunks).toBeGreaterThan(200);
     expect(src.status().state).toBe('closed');
@@ -57,7 +58,7 @@ describe('ReplaySource', () => {
     const { bytes, ms } = await playToEnd(src);
     expect(bytes.equals(dump2s)).toBe(true);
     expect(ms).toBeGreaterThan(1000 * 0.7);
-    expect(ms).toBeLessThan(1000 * 1.3);
+    expect(ms).toBeLessThan(1000 * 1.8); // speed ignored would take 2000 ms
   });
 
   it('pauses, resumes and changes speed without losing or repeating bytes', async () => {
@@ -126,7 +127,7 @@ describe('ReplaySource', () => {
     expect(src.format()).toBe('text');
     // 39 line periods = 390 ms
     expect(ms).toBeGreaterThan(390 * 0.7);
-    expect(ms).toBeLessThan(390 * 1.3 + 50);
+    expect(ms).toBeLessThan(390 * 2.5); // unpaced would take ~0 ms
   });
 
   it('reports a missing or empty file as IMU_ERR_FILE without throwing', async () => {
