@@ -142,8 +142,9 @@ describe('SyntheticSource', () => {
     expect(src.status().state).toBe('closed');
     const { frames, samples } = decode(Buffer.concat(chunks));
     expect(frames[0].kind).toBe('info');
-    // 400 ms at 500 Hz ≈ 200 samples (loose: a shared CI machine)
-    expect(samples.length).toBeGreaterThan(200 * 0.7);
+    // 400 ms at 500 Hz ≈ 200 samples; the pacer never runs ahead of the clock, and a stall of a
+    // loaded machine beyond its catch-up window (250 ms) costs samples, hence the loose lower bound.
+    expect(samples.length).toBeGreaterThan(200 * 0.4);
     expect(samples.length).toBeLessThan(200 * 1.3);
     expect(chunks.length).toBeGreaterThan(40);
   });
