@@ -154,7 +154,8 @@ describe('SerialSource on a socat pseudo-terminal', () => {
     expect(silent.state).toBe('waiting');
     expect(silent.error?.message).toContain('200 ms');
     const back = await waitStatus(src, (st) => st.state === 'open');
-    expect(back.reconnects).toBe(1);
+    // Still silent after the reopen, the watchdog may have fired again before this test looked.
+    expect(back.reconnects).toBeGreaterThanOrEqual(1);
   });
 
   it('waits for a port that does not exist, with a clear message and no throw', async () => {
