@@ -6,6 +6,7 @@
  * As an orientation it reports the upright board turned by the complementary angle:
  * q = Rx(90°) ⊗ Rz(θ), which maps sensor y to earth up at θ = 0 (ENU).
  */
+import { wrapAngle } from '../math/angle.js';
 import { quatFromAxisAngle, quatMultiply, type Quat } from '../math/quat.js';
 import { vec3Copy, vec3IsFinite, vec3Set, type Vec3 } from '../math/vec3.js';
 import { checkOption } from '../errors.js';
@@ -131,12 +132,6 @@ export class FlatlandFilter implements OrientationFilter {
   }
 }
 
-/** Wraps an angle in rad to (−π, π]. */
-function wrapAngle(a: number): number {
-  if (a > -Math.PI && a <= Math.PI) return a;
-  const r = a - 2 * Math.PI * Math.floor((a + Math.PI) / (2 * Math.PI));
-  return r === -Math.PI ? Math.PI : r;
-}
 
 function checkParams(p: FlatlandParams): FlatlandParams {
   checkOption(p.tau > 0, 'tau', 'must be > 0 s');

@@ -14,6 +14,7 @@
  * values on its way in and out). The heading noise grows with the rotation rate, since mag/gyro
  * timing mismatch and tilt errors turn into heading errors in proportion to it.
  */
+import { wrapAngle } from '../math/angle.js';
 import { VqfFilter, type VqfParams, type VqfState } from './vqf-filter.js';
 import type { Quat } from '../math/quat.js';
 import type { Vec3 } from '../math/vec3.js';
@@ -151,7 +152,7 @@ function applyHeadingOffset(q: Float64Array, input: SmoothInput, p: OfflineHeadi
         pv = r;
       } else {
         const gain = pv / (pv + r);
-        x = wrapPi(x + gain * wrapPi(z[i] - x));
+        x = wrapAngle(x + gain * wrapAngle(z[i] - x));
         pv *= 1 - gain;
       }
     }
@@ -163,7 +164,7 @@ function applyHeadingOffset(q: Float64Array, input: SmoothInput, p: OfflineHeadi
   for (let i = n - 2; i >= 0; i--) {
     // Before the first accepted sample pf is infinite: the smoothed value just carries back.
     const c = pf[i] === Infinity ? 0 : pf[i] / (pf[i] + qd * (t[i + 1] - t[i]));
-    xs = wrapPi(xf[i] + c * wrapPi(xs - xf[i]));
+    xs = wrapAngle(xf[i] + c * wrapAngle(xs - xf[i]));
     rotateHeading(q, i, xs);
   }
 }
@@ -212,10 +213,6 @@ function median(v: Float64Array): number {
   return s[s.length >> 1];
 }
 
-/** Wraps an angle to (−π, π]. */
-function wrapPi(a: number): number {
-  return a - 2 * Math.PI * Math.ceil((a - Math.PI) / (2 * Math.PI));
-}
 
 /** Forward pass over samples 1…n−1 (sample 0 too when starting fresh); stores q(t_i) into `out` if given. */
 function runForward(filter: VqfFilter, input: SmoothInput, out: Float64Array | null): void {

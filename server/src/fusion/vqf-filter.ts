@@ -8,6 +8,7 @@
  * - δ: heading offset from the magnetometer (τ_mag), muted while the field is disturbed.
  * Rest detection and a Kalman bias estimate (at rest and in motion) remove gyro bias.
  */
+import { wrapAngle } from '../math/angle.js';
 import type { OrientationFilter, FilterFlags } from './orientation-filter.js';
 import { quatMultiply, type Quat } from '../math/quat.js';
 import type { Vec3 } from '../math/vec3.js';
@@ -298,14 +299,14 @@ export class VqfFilter implements OrientationFilter {
     }
     if (me[0] === 0 && me[1] === 0) return; // field straight up or down: no heading information
     let dis = Math.atan2(me[0], me[1]) - this.delta;
-    dis = wrapPi(dis);
+    dis = wrapAngle(dis);
     // Fast start: the N-th mag sample gets at least gain 1/N (a running mean) until τ_mag is reached.
     if (this.kMagInit !== 0) {
       if (k < this.kMagInit) k = this.kMagInit;
       this.kMagInit = this.kMagInit / (this.kMagInit + 1);
       if (this.kMagInit * this.params.tauMag < this.magDt) this.kMagInit = 0;
     }
-    this.delta = wrapPi(this.delta + k * dis);
+    this.delta = wrapAngle(this.delta + k * dis);
   }
 
   /** q_acc ⊗ q_gyr into `out`. */
@@ -504,11 +505,4 @@ function rotate(q: Readonly<Quat>, v: Readonly<Vec3>, out: Vec3): void {
   out[0] = ox;
   out[1] = oy;
   out[2] = oz;
-}
-
-/** Wraps an angle to (−π, π]. */
-function wrapPi(a: number): number {
-  if (a > Math.PI) return a - 2 * Math.PI;
-  if (a <= -Math.PI) return a + 2 * Math.PI;
-  return a;
 }
