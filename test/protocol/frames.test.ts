@@ -3,7 +3,13 @@ import fc from 'fast-check';
 import {
   buildCommandPayload,
   buildDevicePayload,
+  infoIntPolling,
+  infoSetupState,
   parseCommandPayload,
+  SETUP_DONE,
+  SETUP_ERROR,
+  SETUP_NO_MPU,
+  SETUP_STATE_NAMES,
   parseDevicePayload,
   type DeviceFrame,
   type HostCommand,
@@ -107,5 +113,16 @@ describe('frame payloads', () => {
         expect(typeof r === 'string' || typeof r.kind === 'string').toBe(true);
       }),
     );
+  });
+});
+
+describe('info status: set-up state and INT polling (docs/protocol.md)', () => {
+  it('reads SETUP from bits 5..7 and INT_POLLING from bit 4, and a protocol-1 status as DONE without polling', () => {
+    expect(infoSetupState({ status: 0x0f })).toBe(SETUP_DONE);
+    expect(infoIntPolling({ status: 0x0f })).toBe(false);
+    expect(infoSetupState({ status: (SETUP_NO_MPU << 5) | 0x01 })).toBe(SETUP_NO_MPU);
+    expect(infoSetupState({ status: 0x80 | 0x10 })).toBe(SETUP_ERROR);
+    expect(infoIntPolling({ status: 0x80 | 0x10 })).toBe(true);
+    expect(SETUP_STATE_NAMES[infoSetupState({ status: 0xe0 })]).toBeUndefined();
   });
 });

@@ -45,6 +45,37 @@ export const STATUS_STREAMING = 0x01;
 export const STATUS_MAG_PRESENT = 0x02;
 export const STATUS_IMU_OK = 0x04;
 export const STATUS_MAG_16BIT = 0x08;
+/** No INT edge: the device polls INT_STATUS over I2C (t_us is the poll time). */
+export const STATUS_INT_POLLING = 0x10;
+/** Info `status` bits 5..7: the set-up state (`SETUP_*`), see {@link infoSetupState}. */
+export const STATUS_SETUP_SHIFT = 5;
+export const STATUS_SETUP_MASK = 0xe0;
+
+/** Set-up states (info `status` bits 5..7); non-zero: IMU_OK is clear and set-up is retried. */
+export const SETUP_DONE = 0;
+export const SETUP_BUS_STUCK = 1;
+export const SETUP_NO_MPU = 2;
+export const SETUP_WRONG_CHIP = 3;
+export const SETUP_ERROR = 4;
+
+/** Names of the set-up states, as in docs/protocol.md. */
+export const SETUP_STATE_NAMES: Readonly<Record<number, string>> = Object.freeze({
+  [SETUP_DONE]: 'DONE',
+  [SETUP_BUS_STUCK]: 'BUS_STUCK',
+  [SETUP_NO_MPU]: 'NO_MPU',
+  [SETUP_WRONG_CHIP]: 'WRONG_CHIP',
+  [SETUP_ERROR]: 'SETUP_ERROR',
+});
+
+/** Set-up state of an info frame (`SETUP_*`; 5..7 are reserved and unknown). */
+export function infoSetupState(info: Pick<InfoFrame, 'status'>): number {
+  return (info.status & STATUS_SETUP_MASK) >> STATUS_SETUP_SHIFT;
+}
+
+/** True when the device polls INT_STATUS because no INT edge arrives. */
+export function infoIntPolling(info: Pick<InfoFrame, 'status'>): boolean {
+  return (info.status & STATUS_INT_POLLING) !== 0;
+}
 
 /** Ack `status` values. */
 export const ACK_OK = 0;
