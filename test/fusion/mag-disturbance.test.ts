@@ -5,7 +5,7 @@ import type { Vec3 } from '../../server/src/math/vec3.js';
 const DEG = Math.PI / 180;
 const CFG = {
   currentTau: 0.05, refTau: 20, normTh: 0.1, dipTh: 10 * DEG, newTime: 20, newFirstTime: 5, newMinGyr: 20 * DEG,
-  minUndisturbedTime: 0.5, maxRejectionTime: 60, rejectionFactor: 2,
+  minUndisturbedTime: 0.5, maxRejectionTime: 60, rejectionFactor: 2, muteFromStart: true, firstFieldWithoutRotation: true,
 };
 const dt = 0.01;
 

@@ -31,6 +31,17 @@ export interface MagDisturbanceConfig {
   maxRejectionTime: number;
   /** Gain divisor after `maxRejectionTime`, and rate at which rejection time is paid back. */
   rejectionFactor: number;
+  /**
+   * Deviation from VQF: the rejection timer starts at 0, so a field disturbed from the first
+   * sample is muted for up to `maxRejectionTime`. VQF starts it at `maxRejectionTime`: such a
+   * field corrects heading at once, at 1/`rejectionFactor` of the gain.
+   */
+  muteFromStart: boolean;
+  /**
+   * Deviation from VQF: while no reference exists, time towards accepting the first field
+   * counts without rotation. VQF counts it only while rotating faster than `newMinGyr`.
+   */
+  firstFieldWithoutRotation: boolean;
 }
 
 /** JSON state of a {@link MagDisturbanceDetector}. */
@@ -66,6 +77,7 @@ export class MagDisturbanceDetector {
     this.cfg = { ...cfg };
     this.filter = new ButterworthLowpass(2, cfg.currentTau, dt);
     this.kRef = gainFromTau(cfg.refTau, dt);
+    this.rejectT = cfg.muteFromStart ? 0 : cfg.maxRejectionTime;
   }
 
   /** New settings and/or mag sample period `dt` s. */
@@ -105,9 +117,10 @@ export class MagDisturbanceDetector {
       this.disturbed = true;
     }
 
-    // A new homogeneous field: steady norm and dip while rotating (or any field at first).
+    // A new homogeneous field: steady norm and dip while rotating (without rotation for the first
+    // field if firstFieldWithoutRotation).
     if (Math.abs(n - this.candidateNorm) < c.normTh * this.candidateNorm && Math.abs(d - this.candidateDip) < c.dipTh) {
-      if (this.refNorm === 0 || gyrRate >= c.newMinGyr) this.candidateT += dt;
+      if (gyrRate >= c.newMinGyr || (c.firstFieldWithoutRotation && this.refNorm === 0)) this.candidateT += dt;
       this.candidateNorm += this.kRef * (n - this.candidateNorm);
       this.candidateDip += this.kRef * (d - this.candidateDip);
       if (this.disturbed && (this.candidateT >= c.newTime || (this.refNorm === 0 && this.candidateT >= c.newFirstTime))) {
@@ -139,7 +152,7 @@ export class MagDisturbanceDetector {
     this.refNorm = 0;
     this.refDip = 0;
     this.undisturbedT = 0;
-    this.rejectT = 0;
+    this.rejectT = this.cfg.muteFromStart ? 0 : this.cfg.maxRejectionTime;
     this.candidateNorm = -1;
     this.candidateDip = 0;
     this.candidateT = 0;

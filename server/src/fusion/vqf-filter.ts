@@ -75,6 +75,17 @@ export interface VqfParams {
   /** Gain divisor after the longest rejection (default 2). */
   magRejectionFactor: number;
   /**
+   * Deviation: the rejection timer starts at 0, so a field disturbed from the first sample is
+   * muted for up to `magMaxRejectionTime` (default true; VQF: false, the timer starts full and such a
+   * field corrects at 1/`magRejectionFactor` of the gain).
+   */
+  magMuteFromStart: boolean;
+  /**
+   * Deviation: the first field is accepted after `magNewFirstTime` even without rotation
+   * (default true; VQF: false, only time rotating faster than `magNewMinGyr` counts).
+   */
+  magFirstFieldWithoutRotation: boolean;
+  /**
    * How long a magnetometer sample keeps correcting heading on the following IMU samples, s
    * (default 0.05). The device's AK8963 runs at 100 Hz under a 1 kHz IMU: the last sample is held,
    * carried along with the gyro in the almost-inertial frame, so sparse and repeated mag input
@@ -109,7 +120,22 @@ export const DEFAULT_VQF_PARAMS: Readonly<VqfParams> = Object.freeze({
   magMinUndisturbedTime: 0.5,
   magMaxRejectionTime: 60,
   magRejectionFactor: 2,
+  magMuteFromStart: true,
+  magFirstFieldWithoutRotation: true,
   magHoldTime: 0.05,
+});
+
+/**
+ * The parameters of the authors' reference implementation (VQF 2.x defaults): every deviation
+ * off. With these and the magnetometer on every sample the filter matches the `vqf` package
+ * sample by sample (test/fusion/vqf-golden.test.ts).
+ */
+export const REFERENCE_VQF_PARAMS: Readonly<VqfParams> = Object.freeze({
+  ...DEFAULT_VQF_PARAMS,
+  biasSigmaMotion: 0.1,
+  magMuteFromStart: false,
+  magFirstFieldWithoutRotation: false,
+  magHoldTime: 0,
 });
 
 /** JSON state of a {@link VqfFilter}. */
@@ -144,7 +170,7 @@ const MAX_COEFF_DT = 0.1;
 /** Relative change of the period that triggers new coefficients. */
 const DT_TOLERANCE = 0.01;
 
-const BOOL_PARAMS = new Set(['motionBiasEstEnabled', 'restBiasEstEnabled', 'magDistRejectionEnabled']);
+const BOOL_PARAMS = new Set(['motionBiasEstEnabled', 'restBiasEstEnabled', 'magDistRejectionEnabled', 'magMuteFromStart', 'magFirstFieldWithoutRotation']);
 const NONNEG_PARAMS = new Set(['magHoldTime', 'magCurrentTau', 'magNewFirstTime', 'magNewMinGyr', 'magMinUndisturbedTime', 'magMaxRejectionTime', 'restMinT', 'biasVerticalForgettingFactor']);
 
 export class VqfFilter implements OrientationFilter {
@@ -457,6 +483,8 @@ export class VqfFilter implements OrientationFilter {
       minUndisturbedTime: p.magMinUndisturbedTime,
       maxRejectionTime: p.magMaxRejectionTime,
       rejectionFactor: p.magRejectionFactor,
+      muteFromStart: p.magMuteFromStart,
+      firstFieldWithoutRotation: p.magFirstFieldWithoutRotation,
     };
   }
 }
