@@ -104,7 +104,7 @@ describe('VqfFilter with REFERENCE_VQF_PARAMS equals the reference VQF sample by
       expect(worst6).toBeLessThan(1e-6);
       expect(worst9).toBeLessThan(1e-6);
       expect(flagMismatches).toBe(0);
-      const bias = f.getFlags().bias;
+      const bias = f.getFlags().bias ?? [NaN, NaN, NaN];
       for (let c = 0; c < 3; c++) expect(Math.abs(bias[c] - seg.finalBias[c])).toBeLessThan(1e-10);
       // The segment exercises what it is meant to: rest, disturbed and undisturbed field.
       expect(rest.some((r) => r)).toBe(true);
