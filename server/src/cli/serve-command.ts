@@ -13,6 +13,8 @@ import { isLoopbackHost } from '../server/http-server.js';
 import { REPO_ROOT, startBridge } from '../server/bridge.js';
 import { CalibrationStore } from '../calibration/calibration-store.js';
 import { consoleLog } from './console-log.js';
+import { DEFAULT_OPENTRACK_OPTIONS, OPENTRACK_DEFAULT_PORT, OpentrackSender, parseHostPort } from '../outputs/opentrack-sender.js';
+import type { OrientationOutput } from '../pipeline/orientation-output.js';
 import { numberOption, UsageError, type CliIo } from './cli-io.js';
 
 /** The recording `--auto` replays when no device is found. */
@@ -31,6 +33,8 @@ interface ServeOptions {
   loop?: boolean;
   speed: string;
   mag: boolean;
+  opentrack?: string | true;
+  opentrackRate: string;
 }
 
 /** Adds `serve` to `program`. */
@@ -50,6 +54,8 @@ export function registerServeCommand(program: Command, io: CliIo): void {
     .option('--loop', 'replay: start again at the end')
     .option('--speed <x>', 'replay speed 0.1..10', '1')
     .option('--no-mag', 'do not use the magnetometer (6D)')
+    .option('--opentrack [host:port]', `send the orientation to opentrack's "UDP over network" input (default 127.0.0.1:${OPENTRACK_DEFAULT_PORT})`)
+    .option('--opentrack-rate <hz>', 'opentrack send rate, Hz (0 = every sample)', '0')
     .action(async (o: ServeOptions) => {
       await serve(o, io);
     });
@@ -67,6 +73,12 @@ async function serve(o: ServeOptions, io: CliIo): Promise<void> {
   for (const origin of o.allowOrigin) {
     if (!/^https?:\/\/[^/\s]+$/.test(origin)) throw new UsageError(`option '--allow-origin': '${origin}' is not an origin like http://host:port`);
   }
+  const outputs: OrientationOutput[] = [];
+  if (o.opentrack !== undefined) {
+    const target = o.opentrack === true ? { host: DEFAULT_OPENTRACK_OPTIONS.host, port: OPENTRACK_DEFAULT_PORT } : parseHostPort(o.opentrack, 'opentrack');
+    const rateHz = numberOption('opentrack-rate', o.opentrackRate, 0, 10000);
+    outputs.push(new OpentrackSender({ ...target, rateHz }));
+  }
   const log = consoleLog(io);
   const source = await chooseSource(o, speed, io);
   if (!isLoopbackHost(o.host)) {
@@ -81,9 +93,11 @@ async function serve(o: ServeOptions, io: CliIo): Promise<void> {
     allowOrigins: o.allowOrigin,
     recordDir: o.recordDir,
     calibrationStore: new CalibrationStore(),
+    outputs,
     log,
   });
   io.out(`imu-bridge: ${source.kind} ${source.status().name} → open ${bridge.url}`);
+  for (const out of outputs) io.out(`imu-bridge: ${String(out.status().kind)} → udp ${String(out.status().target)}`);
   await io.interrupted();
   io.err('stopping…');
   await bridge.close();

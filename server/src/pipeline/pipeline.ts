@@ -4,6 +4,7 @@
  */
 import { ImuError, type ImuErrorCode } from '../errors.js';
 import type { Quat } from '../math/quat.js';
+import type { Vec3 } from '../math/vec3.js';
 import { predictOrientation } from '../fusion/predictor.js';
 import type { ImuSample } from '../sample.js';
 import type { ByteSource, SourceStatus } from '../sources/byte-source.js';
@@ -24,6 +25,7 @@ import { describeParams } from './filter-param-specs.js';
 import { DEVICE_FILTER_NAME, TextStreamView } from './text-stream-view.js';
 import type { TextRecord } from '../protocol/text-stream-parser.js';
 import type { CalibrationStore } from '../calibration/calibration-store.js';
+import type { OrientationOutput, OrientationUpdate } from './orientation-output.js';
 
 /** Where the pipeline's messages go (the WebSocket hub, or a test double). */
 export interface MessageSink {
@@ -89,10 +91,14 @@ export class Pipeline {
   private readonly serverLog: NonNullable<PipelineOptions['log']>;
   private predict: Predict = { enabled: false, horizon_ms: 20 };
   private readonly qPred: Quat = [1, 0, 0, 0];
+  private readonly qOutPred: Quat = [1, 0, 0, 0];
   private sink: MessageSink | null = null;
   private timers: NodeJS.Timeout[] = [];
   private lastState: SourceStatus['state'] | null = null;
   private deviceInfo: InfoFrame | null = null;
+  private readonly outputs: OrientationOutput[] = [];
+  /** Reused per sample for the outputs (they copy what they keep). */
+  private readonly update: OrientationUpdate = { seq: 0, tUs: 0, hostMs: 0, q: [1, 0, 0, 0], rate: [0, 0, 0], qOut: [1, 0, 0, 0], predictMs: 0 };
   /** Samples that went through the filters. */
   samples = 0;
 
@@ -168,6 +174,17 @@ export class Pipeline {
     await this.source.stop();
     const closed = await this.recorder.close();
     if (closed !== null) this.log('info', `recording closed: ${closed.path} (${closed.bytes} bytes)`);
+    await Promise.all(this.outputs.map((o) => o.close()));
+  }
+
+  /** Adds a consumer of the main orientation (opentrack, SlimeVR, a library user); it is closed by {@link stop}. */
+  addOutput(output: OrientationOutput): void {
+    this.outputs.push(output);
+  }
+
+  /** Heading reset of every output that supports it (the page's "Recenter"). */
+  recenterOutputs(): void {
+    for (const o of this.outputs) o.recenter?.();
   }
 
   /** The `hello` message for a new client. */
@@ -281,6 +298,7 @@ export class Pipeline {
     bank.update(s);
     const q = bank.quat();
     this.decimator.add(s, q);
+    if (this.outputs.length > 0) this.feedOutputs(s.seq, s.tUs, q, bank.rateOf());
     const sink = this.sink;
     if (sink === null || sink.clientCount === 0) return;
     const rate = bank.rateOf();
@@ -304,6 +322,18 @@ export class Pipeline {
     sink.broadcastDroppable(msg);
   }
 
+  private feedOutputs(seq: number, tUs: number, q: Readonly<Quat>, rate: Readonly<Vec3>): void {
+    const u = this.update;
+    u.seq = seq;
+    u.tUs = tUs;
+    u.hostMs = Date.now();
+    u.q = q;
+    u.rate = rate;
+    u.predictMs = this.predict.enabled ? this.predict.horizon_ms : 0;
+    u.qOut = this.predict.enabled ? predictOrientation(q, rate, this.predict.horizon_ms / 1000, this.qOutPred) : q;
+    for (const o of this.outputs) o.update(u);
+  }
+
   private textRecord(r: TextRecord): void {
     const p = this.textView.plotSample(r);
     if (p !== null) {
@@ -313,9 +343,10 @@ export class Pipeline {
     const o = this.textView.orientation(r);
     if (o === null) return;
     this.samples++;
+    const { seq, tUs } = this.textView.next();
+    if (this.outputs.length > 0) this.feedOutputs(seq, tUs, o.q, o.rate);
     const sink = this.sink;
     if (sink === null || sink.clientCount === 0) return;
-    const { seq, tUs } = this.textView.next();
     const msg: Record<string, unknown> = {
       type: 'orientation',
       seq,

@@ -4,6 +4,7 @@ import { dirname, join, resolve } from 'node:path';
 import type { ImuErrorCode } from '../errors.js';
 import type { ByteSource } from '../sources/byte-source.js';
 import { Pipeline, type PipelineOptions } from '../pipeline/pipeline.js';
+import type { OrientationOutput } from '../pipeline/orientation-output.js';
 import { startHttpServer, type HttpServerHandle } from './http-server.js';
 import { WsHub, type LogLevel, type WsHubOptions } from './ws-hub.js';
 
@@ -25,6 +26,8 @@ export interface BridgeOptions extends Omit<PipelineOptions, 'log'> {
   allowOrigins?: string[];
   /** Hub tuning (tests, benchmarks). */
   hub?: Omit<WsHubOptions, 'allowOrigins'>;
+  /** Consumers of the main orientation beyond the page (opentrack, SlimeVR); closed with the bridge. */
+  outputs?: OrientationOutput[];
   /** Server log; default none. */
   log?: (level: LogLevel, message: string, code?: ImuErrorCode) => void;
 }
@@ -43,8 +46,9 @@ export interface Bridge {
 /** Starts everything; rejects with `IMU_ERR_BAD_OPTION` when the port cannot be bound. */
 export async function startBridge(o: BridgeOptions): Promise<Bridge> {
   const log = o.log ?? (() => undefined);
-  const { source, host, port, webDir, nodeModulesDir, allowOrigins, hub: hubOptions, log: _log, ...pipelineOptions } = o;
+  const { source, host, port, webDir, nodeModulesDir, allowOrigins, hub: hubOptions, log: _log, outputs, ...pipelineOptions } = o;
   const pipeline = new Pipeline(source, { ...pipelineOptions, log });
+  for (const output of outputs ?? []) pipeline.addOutput(output);
   const http = await startHttpServer({
     host,
     port,
