@@ -3,6 +3,7 @@ import { readFileSync } from 'node:fs';
 import { gunzipSync } from 'node:zlib';
 import { basename } from 'node:path';
 import { ImuError } from '../errors.js';
+import { scanDecimal, type ByteCursor } from './ascii-decimal.js';
 
 /** One trial: IMU samples (SI, sensor frame) and the optical reference (sensor-to-earth, ENU). */
 export interface Trial {
@@ -47,68 +48,161 @@ export function readTrial(path: string): Trial {
     }
   }
   const name = basename(path).replace(/\.gz$/, '').replace(/\.csv$/, '');
-  return parseTrial(buf.toString('utf8'), name, path);
+  return parseTrial(buf, name, path);
 }
 
 function bad(file: string, line: number, msg: string): ImuError {
   return new ImuError('IMU_ERR_BAD_TRIAL', `${file}:${line}: ${msg}`, { file, line });
 }
 
-/** Parses trial CSV text; `name` is used unless the header names the trial; `file` names the source in errors. */
-export function parseTrial(text: string, name: string, file: string = name): Trial {
-  const lines = text.split(/\r?\n/);
+const NL = 0x0a;
+const CR = 0x0d;
+const COMMA = 0x2c;
+
+/**
+ * Parses trial CSV (text, or its UTF-8 bytes); `name` is used unless the header names the trial;
+ * `file` names the source in errors. Rows are read byte by byte (no string per line or field), at
+ * the speed of gunzip; a field off the exact fast path goes through `Number()`, so every value is
+ * what `Number(field)` gives.
+ */
+export function parseTrial(input: string | Uint8Array, name: string, file: string = name): Trial {
+  const b = typeof input === 'string' ? Buffer.from(input, 'utf8') : Buffer.from(input.buffer, input.byteOffset, input.byteLength);
+  const text = (s: number, e: number): string => b.toString('utf8', s, e);
+  // Lines are split at \n, a \r before it dropped (as split(/\r?\n/) does).
+  const lineEnd = (s: number): number => {
+    const nl = b.indexOf(NL, s);
+    return nl < 0 ? b.length : nl;
+  };
+  const contentEnd = (s: number, e: number): number => (e > s && b[e - 1] === CR && e < b.length ? e - 1 : e);
   let description = '';
   let rateHz = NaN;
-  let i = 0;
-  for (; i < lines.length && lines[i].startsWith('#'); i++) {
-    const m = /^#\s*([a-z_]+)\s*:\s*(.*)$/i.exec(lines[i]);
-    if (!m) continue;
-    const key = m[1].toLowerCase();
-    if (key === 'trial') name = m[2].trim();
-    else if (key === 'description') description = m[2].trim();
-    else if (key === 'sampling_rate_hz') rateHz = Number(m[2]);
+  let pos = 0;
+  let lineNo = 1;
+  let header = '';
+  for (;;) {
+    const e = lineEnd(pos);
+    const line = text(pos, contentEnd(pos, e));
+    if (!line.startsWith('#')) {
+      header = line;
+      break;
+    }
+    const m = /^#\s*([a-z_]+)\s*:\s*(.*)$/i.exec(line);
+    if (m) {
+      const key = m[1].toLowerCase();
+      if (key === 'trial') name = m[2].trim();
+      else if (key === 'description') description = m[2].trim();
+      else if (key === 'sampling_rate_hz') rateHz = Number(m[2]);
+    }
+    if (e >= b.length) {
+      header = '';
+      lineNo++;
+      break;
+    }
+    pos = e + 1;
+    lineNo++;
   }
-  if (i >= lines.length || lines[i].trim() !== HEADER) {
-    throw bad(file, i + 1, `expected header '${HEADER}'`);
-  }
-  const headerLine = i;
-  let n = 0;
-  for (let j = headerLine + 1; j < lines.length; j++) if (lines[j].length > 0) n++;
-  const t = new Float64Array(n);
-  const gyr = new Float64Array(3 * n);
-  const acc = new Float64Array(3 * n);
-  const mag = new Float64Array(3 * n);
-  const quat = new Float64Array(4 * n);
-  const movement = new Uint8Array(n);
+  if (header.trim() !== HEADER) throw bad(file, lineNo, `expected header '${HEADER}'`);
+  const headerLine = lineNo;
+  const dataStart = Math.min(b.length, lineEnd(pos) + 1);
+  // Capacity: one row per newline (plus an unterminated last line); trimmed at the end.
+  let cap = 1;
+  for (let p = b.indexOf(NL, dataStart); p >= 0; p = b.indexOf(NL, p + 1)) cap++;
+  let t = new Float64Array(cap);
+  let gyr = new Float64Array(3 * cap);
+  let acc = new Float64Array(3 * cap);
+  let mag = new Float64Array(3 * cap);
+  let quat = new Float64Array(4 * cap);
+  let movement = new Uint8Array(cap);
+  const row = new Float64Array(COLUMNS);
+  const cur: ByteCursor = { pos: 0 };
   let k = 0;
-  for (let j = headerLine + 1; j < lines.length; j++) {
-    const line = lines[j];
-    if (line.length === 0) continue;
-    const f = line.split(',');
-    if (f.length !== COLUMNS) throw bad(file, j + 1, `expected ${COLUMNS} fields, got ${f.length}`);
-    const num = (c: number): number => {
-      const v = Number(f[c]);
-      if (f[c].trim() === '' || !Number.isFinite(v)) throw bad(file, j + 1, `field ${c + 1} is not a number: '${f[c]}'`);
-      return v;
-    };
-    t[k] = num(0);
-    if (k > 0 && !(t[k] > t[k - 1])) throw bad(file, j + 1, `time does not increase (${t[k - 1]} → ${t[k]})`);
-    for (let c = 0; c < 3; c++) {
-      gyr[3 * k + c] = num(1 + c);
-      acc[3 * k + c] = num(4 + c);
-      mag[3 * k + c] = num(7 + c);
+  pos = dataStart;
+  lineNo = headerLine + 1;
+  while (pos < b.length) {
+    const nl = lineEnd(pos);
+    const le = contentEnd(pos, nl);
+    if (le > pos) {
+      if (!scanRow(b, pos, le, cur, row)) slowRow(text(pos, le), row, file, lineNo);
+      const tk = row[0];
+      if (k > 0 && !(tk > t[k - 1])) throw bad(file, lineNo, `time does not increase (${t[k - 1]} → ${tk})`);
+      t[k] = tk;
+      const k3 = 3 * k;
+      for (let c = 0; c < 3; c++) {
+        gyr[k3 + c] = row[1 + c];
+        acc[k3 + c] = row[4 + c];
+        mag[k3 + c] = row[7 + c];
+      }
+      const k4 = 4 * k;
+      for (let c = 0; c < 4; c++) quat[k4 + c] = row[10 + c];
+      movement[k] = row[14];
+      k++;
     }
-    const missing = f[10].trim() === '';
-    for (let c = 0; c < 4; c++) {
-      if (missing !== (f[10 + c].trim() === '')) throw bad(file, j + 1, 'quaternion partly missing');
-      quat[4 * k + c] = missing ? NaN : num(10 + c);
-    }
-    const mv = f[14].trim();
-    if (mv !== '0' && mv !== '1') throw bad(file, j + 1, `movement must be 0 or 1, got '${f[14]}'`);
-    movement[k] = mv === '1' ? 1 : 0;
-    k++;
+    pos = nl + 1;
+    lineNo++;
   }
-  if (n < 2) throw bad(file, headerLine + 2, 'a trial needs at least two samples');
+  const n = k;
+  if (n < 2) throw bad(file, headerLine + 1, 'a trial needs at least two samples');
+  if (n < cap) {
+    t = t.slice(0, n);
+    gyr = gyr.slice(0, 3 * n);
+    acc = acc.slice(0, 3 * n);
+    mag = mag.slice(0, 3 * n);
+    quat = quat.slice(0, 4 * n);
+    movement = movement.slice(0, n);
+  }
   if (!(rateHz > 0)) rateHz = (n - 1) / (t[n - 1] - t[0]);
   return { name, description, rateHz, length: n, t, gyr, acc, mag, quat, movement };
+}
+
+/**
+ * The common row: 15 comma-separated fields of plain decimals, the quaternion all empty or all
+ * given, movement a single 0 or 1. Anything else returns false and goes to {@link slowRow}.
+ */
+function scanRow(b: Buffer, start: number, end: number, cur: ByteCursor, row: Float64Array): boolean {
+  cur.pos = start;
+  for (let c = 0; c < COLUMNS - 1; c++) {
+    if (c >= 10 && b[cur.pos] === COMMA) {
+      row[c] = NaN;
+    } else {
+      const from = cur.pos;
+      let v = scanDecimal(b, cur, end);
+      if (v !== v) {
+        // Off the exact fast path (e.g. 1.3e-19): this field through Number().
+        const comma = b.indexOf(COMMA, from);
+        if (comma < 0 || comma >= end || comma === from) return false;
+        const f = b.toString('utf8', from, comma);
+        v = Number(f);
+        if (!Number.isFinite(v) || f.trim() === '') return false;
+        cur.pos = comma;
+      } else if (cur.pos >= end || b[cur.pos] !== COMMA) return false;
+      row[c] = v;
+    }
+    cur.pos++;
+  }
+  const q = row[10] !== row[10];
+  if (q !== (row[11] !== row[11]) || q !== (row[12] !== row[12]) || q !== (row[13] !== row[13])) return false;
+  const i = cur.pos;
+  if (i + 1 !== end || (b[i] !== 0x30 && b[i] !== 0x31)) return false;
+  row[14] = b[i] - 0x30;
+  return true;
+}
+
+/** Any other row, field by field as text with `Number()`: gives the row or the error naming the line. */
+function slowRow(line: string, row: Float64Array, file: string, lineNo: number): void {
+  const f = line.split(',');
+  if (f.length !== COLUMNS) throw bad(file, lineNo, `expected ${COLUMNS} fields, got ${f.length}`);
+  const num = (c: number): number => {
+    const v = Number(f[c]);
+    if (f[c].trim() === '' || !Number.isFinite(v)) throw bad(file, lineNo, `field ${c + 1} is not a number: '${f[c]}'`);
+    return v;
+  };
+  for (let c = 0; c < 10; c++) row[c] = num(c);
+  const missing = f[10].trim() === '';
+  for (let c = 0; c < 4; c++) {
+    if (missing !== (f[10 + c].trim() === '')) throw bad(file, lineNo, 'quaternion partly missing');
+    row[10 + c] = missing ? NaN : num(10 + c);
+  }
+  const mv = f[14].trim();
+  if (mv !== '0' && mv !== '1') throw bad(file, lineNo, `movement must be 0 or 1, got '${f[14]}'`);
+  row[14] = mv === '1' ? 1 : 0;
 }
