@@ -5,6 +5,9 @@
  * restoring defaults, the AK8963 answering only through the bypass, ASA
  * readable only in fuse ROM mode, INT_STATUS and ST1.DRDY cleared by reading.
  * Every transfer is logged; failures can be injected per device or per register.
+ * It is also the two bus lines as GPIO (ImuBusPins): a slave can hold SDA low
+ * until it has seen some SCL pulses (a reset in the middle of a read), or for
+ * ever, and SCL can be held low; while a line is held no transfer succeeds.
  */
 
 #ifndef FAKE_I2C_BUS_H
@@ -14,12 +17,13 @@
 #include <cstring>
 #include <vector>
 
+#include "ImuBusClear.h"
 #include "ImuI2cBus.h"
 
-class FakeI2cBus : public ImuI2cBus {
+class FakeI2cBus : public ImuI2cBus, public ImuBusPins {
 public:
     struct Transfer {
-        char kind;  // 'W' write, 'R' read, 'D' delay (value = ms)
+        char kind;  // 'W' write, 'R' read, 'D' delay (value = ms), 'B' controller begin (value = SCL pulses so far), 'E' controller end
         uint8_t address;
         uint8_t reg;
         uint32_t value;  // written value, read length or delay
@@ -38,6 +42,12 @@ public:
     uint8_t magWia = 0x48;
     uint8_t fuseAsa[3] = {0xB0, 0xB2, 0xA5};
     bool failAllReads = false;
+    /** SCL pulses the slave still needs before it lets go of SDA; -1: holds it for ever. */
+    int sdaHeldPulses = 0;
+    bool sclHeldLow = false;
+    int sclPulses = 0;       // SCL pulses seen on the pins
+    int stopConditions = 0;  // SDA rising while SCL high, seen on the pins
+    bool controllerOn = false;
 
     std::vector<Transfer> log;
     uint32_t nowUs = 0;
@@ -71,6 +81,47 @@ public:
     }
 
     void setDataReady() { mpuRegs[0x3A] |= 0x01; }
+
+    /** The MPU resets itself (brown-out, ESD): every register back to its reset value. */
+    void resetMpu() {
+        std::memset(mpuRegs, 0, sizeof mpuRegs);
+        mpuRegs[0x6B] = 0x01;  // PWR_MGMT_1 reset value
+        mpuRegs[0x75] = whoAmI;
+    }
+
+    bool busHeld() const { return sdaHeldPulses != 0 || sclHeldLow; }
+
+    // ImuI2cBus controller
+    void begin() override {
+        log.push_back({'B', 0, 0, static_cast<uint32_t>(sclPulses)});
+        controllerOn = true;
+    }
+    void end() override {
+        log.push_back({'E', 0, 0, 0});
+        controllerOn = false;
+    }
+
+    // ImuBusPins
+    void setScl(bool release) override {
+        const bool wasHigh = readScl();
+        sclReleased_ = release;
+        if (!wasHigh && readScl()) {
+            sclPulses++;
+            if (sdaHeldPulses > 0) {
+                sdaHeldPulses--;
+            }
+        }
+    }
+    void setSda(bool release) override {
+        const bool wasHigh = readSda();
+        sdaReleased_ = release;
+        if (!wasHigh && readSda() && readScl()) {
+            stopConditions++;
+        }
+    }
+    bool readScl() override { return sclReleased_ && !sclHeldLow; }
+    bool readSda() override { return sdaReleased_ && sdaHeldPulses == 0; }
+    void delayUs(uint32_t us) override { nowUs += us; }
 
     uint8_t mpuRegister(uint8_t reg) const { return mpuRegs[reg]; }
     uint8_t magRegister(uint8_t reg) const { return akRegs[reg]; }
@@ -135,6 +186,9 @@ public:
 
 private:
     bool answers(uint8_t address, uint8_t reg) {
+        if (!controllerOn || busHeld()) {
+            return false;
+        }
         if (address == failAddress && reg == failReg && failCount != 0) {
             if (failCount > 0) {
                 failCount--;
@@ -148,13 +202,9 @@ private:
         return address == mag && magPresent && mpuPresent && (mpuRegs[0x37] & 0x02);
     }
 
-    void resetMpu() {
-        std::memset(mpuRegs, 0, sizeof mpuRegs);
-        mpuRegs[0x6B] = 0x01;  // PWR_MGMT_1 reset value
-        mpuRegs[0x75] = whoAmI;
-    }
-
     uint8_t mpuRegs[256];
+    bool sclReleased_ = true;
+    bool sdaReleased_ = true;
     uint8_t akRegs[256];
     uint8_t failAddress = 0xFF;
     uint8_t failReg = 0;

@@ -149,18 +149,33 @@ int main(int argc, char** argv) {
     const ImuInfo defaults = {imuProtocolVersion, {imuFirmwareVersion[0], imuFirmwareVersion[1], imuFirmwareVersion[2]},
                               0x71, 0x48,
                               imuInfoStatusStreaming | imuInfoStatusMagPresent | imuInfoStatusImuOk | imuInfoStatusMag16Bit,
-                              2000, 4, 1, 1000, 100, {176, 178, 165}, 12345, 2};
+                              2000, 16, 1, 1000, 100, {176, 178, 165}, 12345, 2};
     const ImuInfo mpu6500 = {imuProtocolVersion, {imuFirmwareVersion[0], imuFirmwareVersion[1], imuFirmwareVersion[2]},
-                             0x70, 0, imuInfoStatusStreaming, 2000, 4, 1, 1000, 0, {0, 0, 0}, 0, 0};
+                             0x70, 0, imuInfoStatusStreaming | imuInfoStatusImuOk, 2000, 16, 1, 1000, 0, {0, 0, 0}, 0, 0};
+    // INT not wired: polling INT_STATUS, 8 samples lost before the watchdog looked.
+    const ImuInfo polling = {imuProtocolVersion, {imuFirmwareVersion[0], imuFirmwareVersion[1], imuFirmwareVersion[2]},
+                             0x71, 0x48,
+                             imuInfoStatusStreaming | imuInfoStatusMagPresent | imuInfoStatusImuOk | imuInfoStatusMag16Bit |
+                                 imuInfoStatusIntPolling,
+                             2000, 16, 1, 1000, 100, {176, 178, 165}, 8, 0};
+    // No MPU answering: SETUP = NO_MPU (2), IMU_OK clear, set-up retried.
+    const ImuInfo noMpu = {imuProtocolVersion, {imuFirmwareVersion[0], imuFirmwareVersion[1], imuFirmwareVersion[2]},
+                           0, 0,
+                           static_cast<uint8_t>(imuInfoStatusStreaming |
+                                                static_cast<uint8_t>(ImuSetupCode::noMpu) << imuInfoStatusSetupShift),
+                           2000, 16, 1, 1000, 0, {0, 0, 0}, 0, 3};
 
     const std::vector<Vector> frames = {
         sampleVector("sample_frame", basic),
         sampleVector("sample_frame_flags_wrap", edge),
         infoVector("info_frame", defaults),
         infoVector("info_frame_mpu6500", mpu6500),
+        infoVector("info_frame_int_polling", polling),
+        infoVector("info_frame_setup_no_mpu", noMpu),
         ackVector("ack_frame", imuFrameTypeSetRate, ImuAckStatus::ok, 0),
         ackVector("ack_frame_unknown_command", 0x7E, ImuAckStatus::unknownCommand, 0),
-        logVector("log_frame", ImuLogLevel::error, "WHO_AM_I 0x70: MPU-6500, no magnetometer"),
+        logVector("log_frame", ImuLogLevel::warning, "WHO_AM_I 0x70: MPU-6500, no magnetometer"),
+        logVector("log_frame_setup_retry", ImuLogLevel::error, "MPU-9250 not responding at I2C 0x68 (try 3)"),
     };
     const std::vector<Vector> commands = {
         commandVector("request_info", "{\"type\": 16}", {imuFrameTypeRequestInfo}),

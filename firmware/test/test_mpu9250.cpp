@@ -29,6 +29,8 @@ TEST(setup_transfer_sequence) {
     ImuMpu9250 imu(bus);
     CHECK(imu.setup(imuDefaultSettings) == ImuSetupResult::ok);
     const std::vector<T> expected = {
+        {'E', 0, 0, 0},           // controller off (the bus clear would run here, given pins)
+        {'B', 0, 0, 0},           // Wire.begin() (no SCL pulses: no pins)
         {'W', 0x68, 0x6B, 0x80},  // PWR_MGMT_1: H_RESET
         {'D', 0, 0, 100},
         {'W', 0x68, 0x6B, 0x01},  // PWR_MGMT_1: CLKSEL = auto (PLL)
@@ -36,7 +38,7 @@ TEST(setup_transfer_sequence) {
         {'W', 0x68, 0x1A, 0x01},  // CONFIG: DLPF_CFG 1, 184 Hz
         {'W', 0x68, 0x19, 0x00},  // SMPLRT_DIV: 1 kHz
         {'W', 0x68, 0x1B, 0x18},  // GYRO_CONFIG: ±2000 °/s, FCHOICE_B 00
-        {'W', 0x68, 0x1C, 0x08},  // ACCEL_CONFIG: ±4 g
+        {'W', 0x68, 0x1C, 0x18},  // ACCEL_CONFIG: ±16 g
         {'W', 0x68, 0x37, 0x02},  // INT_PIN_CFG: BYPASS_EN
         {'R', 0x0C, 0x00, 1},     // AK8963 WIA
         {'W', 0x0C, 0x0A, 0x00},  // CNTL1: power-down
@@ -49,6 +51,10 @@ TEST(setup_transfer_sequence) {
         {'W', 0x0C, 0x0A, 0x16},  // CNTL1: 16-bit, continuous mode 2 (100 Hz)
         {'D', 0, 0, 1},
         {'W', 0x68, 0x38, 0x01},  // INT_ENABLE: RAW_RDY_EN
+        {'R', 0x68, 0x6B, 1},     // read-back: PWR_MGMT_1
+        {'R', 0x68, 0x19, 4},     // SMPLRT_DIV, CONFIG, GYRO_CONFIG, ACCEL_CONFIG
+        {'R', 0x68, 0x37, 2},     // INT_PIN_CFG, INT_ENABLE
+        {'R', 0x0C, 0x0A, 1},     // AK8963 CNTL1
     };
     CHECK(bus.log == expected);
     CHECK_EQ(bus.log.size(), expected.size());
@@ -98,18 +104,32 @@ TEST(setup_rejects_bad_settings_without_bus_traffic) {
     CHECK(!imu.imuOk());
 }
 
-TEST(who_am_i_0x70_is_reported_as_mpu6500) {
+TEST(who_am_i_0x70_sets_up_accel_gyro_without_magnetometer) {
     FakeI2cBus bus;
     bus.whoAmI = 0x70;
     ImuMpu9250 imu(bus);
-    CHECK(imu.setup(imuDefaultSettings) == ImuSetupResult::mpuWrongWhoAmI);
-    CHECK(!imu.imuOk());
+    CHECK(imu.setup(imuDefaultSettings) == ImuSetupResult::mpu6500);
+    CHECK(imu.imuOk());
     CHECK(!imu.magPresent());
     CHECK_EQ(imu.whoAmI(), 0x70);
-    CHECK_EQ(bus.writes().size(), 2u);  // reset and clock only: nothing is configured on an unknown part
+    CHECK_EQ(imu.magWia(), 0);
+    for (const T& t : bus.log) {
+        CHECK(t.address != 0x0C);  // the MPU-6500 die has no AK8963: not looked for
+    }
+    CHECK_EQ(bus.mpuRegister(0x1B), 0x18);
+    CHECK_EQ(bus.mpuRegister(0x38), 0x01);
     ImuLogLevel level;
     CHECK(describe(imu, &level) == "WHO_AM_I 0x70: MPU-6500, no magnetometer");
-    CHECK(level == ImuLogLevel::error);
+    CHECK(level == ImuLogLevel::warning);
+    const int16_t acc[3] = {1, 2, 2048};
+    const int16_t gyr[3] = {-3, 4, 5};
+    bus.setAccelGyro(acc, 0, gyr);
+    int16_t a[3] = {0, 0, 0};
+    int16_t g[3] = {0, 0, 0};
+    int16_t m[3] = {0, 0, 0};
+    CHECK(imu.readAccelGyro(a, g));
+    CHECK(a[2] == 2048 && g[0] == -3);
+    CHECK(imu.readMag(m) == ImuMagStatus::absent);
 }
 
 TEST(who_am_i_0x73_is_accepted_and_others_rejected) {
@@ -124,7 +144,9 @@ TEST(who_am_i_0x73_is_accepted_and_others_rejected) {
     ImuMpu9250 imu2(other);
     CHECK(imu2.setup(imuDefaultSettings) == ImuSetupResult::mpuWrongWhoAmI);
     ImuLogLevel level;
-    CHECK(describe(imu2, &level) == "WHO_AM_I 0x68: not an MPU-9250/9255");
+    CHECK(describe(imu2, &level) == "WHO_AM_I 0x68: not an MPU-9250/9255/6500");
+    CHECK(!imu2.imuOk());
+    CHECK_EQ(other.writes().size(), 2u);  // reset and clock only: nothing is configured on an unknown part
 }
 
 TEST(absent_mpu_is_reported) {
@@ -132,7 +154,7 @@ TEST(absent_mpu_is_reported) {
     bus.mpuPresent = false;
     ImuMpu9250 imu(bus);
     CHECK(imu.setup(imuDefaultSettings) == ImuSetupResult::mpuNotResponding);
-    CHECK_EQ(bus.log.size(), 1u);  // gives up after the first unacknowledged write
+    CHECK_EQ(bus.log.size(), 3u);  // end, begin, then gives up after the first unacknowledged write
     CHECK_EQ(imu.i2cErrors(), 1);
     ImuLogLevel level;
     CHECK(describe(imu, &level) == "MPU-9250 not responding at I2C 0x68");
@@ -293,9 +315,9 @@ TEST(failed_config_write_keeps_settings) {
     CHECK(imu.setRate(100) == ImuConfigResult::busError);
     CHECK_EQ(imu.settings().rateHz, 1000);
     bus.failRegister(0x68, 0x1C);
-    CHECK(imu.setRanges(250, 16) == ImuConfigResult::busError);
+    CHECK(imu.setRanges(250, 8) == ImuConfigResult::busError);
     CHECK_EQ(imu.settings().gyroFsDps, 250);  // this write went through
-    CHECK_EQ(imu.settings().accelFsG, 4);     // this one did not
+    CHECK_EQ(imu.settings().accelFsG, 16);    // this one did not
 }
 
 TEST(poll_data_ready_reads_int_status) {

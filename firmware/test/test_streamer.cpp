@@ -18,15 +18,22 @@ struct Rig {
     FakeI2cBus bus;
     CaptureOutput out;
     ImuMpu9250 imu{bus};
-    ImuStreamer streamer{imu, out};
+    ImuStreamer streamer;
 
-    explicit Rig(bool begin = true) {
+    uint32_t start = 0;  // bus clock when set-up ended: the first sample is due one period later
+
+    explicit Rig(bool begin = true, const ImuStreamerSettings& settings = imuStreamerDefaultSettings)
+        : streamer(imu, out, settings) {
         if (begin) {
             streamer.begin(0);
+            start = bus.nowUs;
             out.bytes.clear();
             out.writes = 0;
         }
     }
+
+    /** Bus time us after set-up ended. */
+    uint32_t at(uint32_t us) const { return start + us; }
 
     std::vector<Frame> frames() const { return parseFrames(out.bytes); }
 
@@ -68,7 +75,7 @@ TEST(begin_sends_flush_byte_then_info) {
     CHECK_EQ(p[6], 0x48);                       // mag_wia
     CHECK_EQ(p[7], 0x0F);                       // STREAMING | MAG_PRESENT | IMU_OK | MAG_16BIT
     CHECK_EQ(u16At(p, 8), 2000);
-    CHECK_EQ(p[10], 4);
+    CHECK_EQ(p[10], 16);
     CHECK_EQ(p[11], 1);
     CHECK_EQ(u16At(p, 12), 1000);
     CHECK_EQ(p[14], 100);
@@ -77,7 +84,7 @@ TEST(begin_sends_flush_byte_then_info) {
     CHECK_EQ(u16At(p, 22), 0);
 }
 
-TEST(begin_logs_setup_failure_before_info) {
+TEST(mpu6500_streams_accel_gyro_and_warns) {
     Rig rig(false);
     rig.bus.whoAmI = 0x70;
     rig.streamer.begin(0);
@@ -87,17 +94,27 @@ TEST(begin_logs_setup_failure_before_info) {
         return;
     }
     CHECK_EQ(frames[0].type(), imuFrameTypeLog);
-    CHECK_EQ(frames[0].payload[1], 2);  // error
+    CHECK_EQ(frames[0].payload[1], 1);  // warning
     CHECK(std::string(frames[0].payload.begin() + 2, frames[0].payload.end()) ==
           "WHO_AM_I 0x70: MPU-6500, no magnetometer");
     CHECK_EQ(frames[1].type(), imuFrameTypeInfo);
     CHECK_EQ(frames[1].payload[5], 0x70);
-    CHECK_EQ(frames[1].payload[7], imuInfoStatusStreaming);  // no IMU_OK, no magnetometer
-    // No samples from a part that failed set-up.
+    CHECK_EQ(frames[1].payload[6], 0);
+    CHECK_EQ(frames[1].payload[7], imuInfoStatusStreaming | imuInfoStatusImuOk);  // no MAG_PRESENT, SETUP 0
+    CHECK_EQ(frames[1].payload[14], 0);  // mag rate: off
     rig.out.bytes.clear();
-    rig.streamer.onDataReady(1000);
-    CHECK(rig.out.bytes.empty());
-    CHECK_EQ(rig.streamer.seq(), 0);
+    const int16_t acc[3] = {10, 20, 2048};
+    const int16_t gyr[3] = {1, 2, 3};
+    rig.bus.setAccelGyro(acc, 0, gyr);
+    rig.streamer.onDataReady(rig.bus.nowUs + 1000);
+    rig.streamer.onDataReady(rig.bus.nowUs + 2000);
+    const std::vector<Frame> samples = framesOfType(rig.frames(), imuFrameTypeSample);
+    CHECK_EQ(samples.size(), 2u);
+    if (samples.size() == 2) {
+        CHECK_EQ(samples[0].payload[1], 0);  // no MAG_NEW, no I2C_ERROR
+        CHECK(i16At(samples[1].payload, 12) == 2048 && i16At(samples[1].payload, 18) == 3);
+        CHECK(i16At(samples[1].payload, 20) == 0 && i16At(samples[1].payload, 24) == 0);
+    }
 }
 
 TEST(missing_magnetometer_streams_without_mag) {
@@ -121,7 +138,7 @@ TEST(sample_frame_carries_readings_seq_and_time) {
     const int16_t gyr[3] = {-1, 0, 32767};
     rig.bus.setAccelGyro(acc, 1234, gyr);
     rig.bus.setMagSample(-32768, 300, -5);
-    rig.streamer.onDataReady(1000000);
+    rig.streamer.onDataReady(rig.at(1000));
     CHECK_EQ(rig.out.bytes.size(), 30u);
     const std::vector<Frame> frames = rig.frames();
     CHECK_EQ(frames.size(), 1u);
@@ -132,14 +149,14 @@ TEST(sample_frame_carries_readings_seq_and_time) {
     CHECK_EQ(p[0], imuFrameTypeSample);
     CHECK_EQ(p[1], imuSampleFlagMagNew);
     CHECK_EQ(u16At(p, 2), 0);
-    CHECK_EQ(u32At(p, 4), 1000000u);
+    CHECK_EQ(u32At(p, 4), rig.at(1000));
     CHECK(i16At(p, 8) == 100 && i16At(p, 10) == -200 && i16At(p, 12) == 8192);
     CHECK(i16At(p, 14) == -1 && i16At(p, 16) == 0 && i16At(p, 18) == 32767);
     CHECK(i16At(p, 20) == -32768 && i16At(p, 22) == 300 && i16At(p, 24) == -5);
 
     // Next sample: no new mag data, so MAG_NEW is clear and the last mag value is repeated.
     rig.out.bytes.clear();
-    rig.streamer.onDataReady(1001000);
+    rig.streamer.onDataReady(rig.at(2000));
     const std::vector<Frame> next = rig.frames();
     CHECK(next.size() == 1 && next[0].payload[1] == 0 && u16At(next[0].payload, 2) == 1 &&
           i16At(next[0].payload, 22) == 300);
@@ -178,7 +195,8 @@ TEST(i2c_error_flag_repeats_last_good_values) {
     CHECK_EQ(samples[1].payload[1], imuSampleFlagI2cError);
     CHECK(i16At(samples[1].payload, 8) == 11 && i16At(samples[1].payload, 18) == 23);
     rig.out.bytes.clear();
-    rig.streamer.poll(2000000);
+    rig.bus.failAllReads = false;
+    rig.send({0x10});  // REQUEST_INFO
     const std::vector<Frame> infos = rig.infos();
     CHECK(infos.size() == 1 && u16At(infos[0].payload, 22) == 2);  // accel/gyro burst + ST1
 }
@@ -251,18 +269,21 @@ TEST(queue_overflow_drops_control_frames_without_blocking) {
 TEST(seq_wraps_at_65536) {
     Rig rig;
     for (uint32_t i = 0; i < 65535; i++) {
-        rig.streamer.onDataReady(i);
+        rig.streamer.onDataReady(i * 1000);
     }
     CHECK_EQ(rig.streamer.seq(), 65535);
+    CHECK_EQ(rig.streamer.overruns(), 0u);
     rig.out.bytes.clear();
-    rig.streamer.onDataReady(70000);
-    rig.streamer.onDataReady(70001);
+    rig.streamer.onDataReady(65535000);
+    rig.streamer.onDataReady(65536000);
     const std::vector<Frame> samples = framesOfType(rig.frames(), imuFrameTypeSample);
     CHECK(samples.size() == 2 && u16At(samples[0].payload, 2) == 65535 && u16At(samples[1].payload, 2) == 0);
 }
 
 TEST(info_once_a_second_across_time_wrap) {
-    Rig rig(false);
+    ImuStreamerSettings settings = imuStreamerDefaultSettings;
+    settings.watchdogSlackUs = 10000000;  // no data-ready in this test: keep the watchdog out of it
+    Rig rig(false, settings);
     rig.streamer.begin(0xFFF00000u);
     rig.out.bytes.clear();
     rig.streamer.poll(0xFFF00000u + 999999u);

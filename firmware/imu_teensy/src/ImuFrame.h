@@ -59,7 +59,11 @@ enum ImuInfoStatus : uint8_t {
     imuInfoStatusMagPresent = 0x02,
     imuInfoStatusImuOk = 0x04,
     imuInfoStatusMag16Bit = 0x08,
+    imuInfoStatusIntPolling = 0x10,
 };
+
+/** Info status bits 5..7: the set-up state (ImuSetupCode, docs/protocol.md "SETUP"). */
+constexpr uint8_t imuInfoStatusSetupShift = 5;
 
 enum class ImuAckStatus : uint8_t {
     ok = 0,

@@ -13,7 +13,17 @@
 
 class ImuI2cBus {
 public:
-    /** Writes one register. Returns false if the device did not acknowledge. */
+    /** Starts (or restarts) the I2C controller: Wire.begin() and the clock on the Teensy. */
+    virtual void begin() = 0;
+
+    /** Stops the controller and hands the two lines back as GPIO, for the bus clear. */
+    virtual void end() = 0;
+
+    /**
+     * Writes one register. Returns false if the device did not acknowledge or
+     * the transfer timed out. Implementations must bound every wait (Teensy's
+     * Wire does: at most ~16 ms for a busy bus, 4 ms for the START, 5 ms per byte).
+     */
     virtual bool writeRegister(uint8_t address, uint8_t reg, uint8_t value) = 0;
 
     /** Reads length consecutive registers starting at reg (auto-increment burst). */

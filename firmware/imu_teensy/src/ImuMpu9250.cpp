@@ -7,6 +7,8 @@
 
 #include "ImuMpu9250.h"
 
+#include "ImuText.h"
+
 namespace {
 
 // MPU-9250 registers (RM-MPU-9250A-00).
@@ -37,7 +39,7 @@ constexpr uint8_t intStatusRawDataRdy = 0x01;
 constexpr uint8_t akWia = 0x00;   // device ID, 0x48
 constexpr uint8_t akSt1 = 0x02;   // [0] DRDY
 constexpr uint8_t akHxl = 0x03;   // HXL..HZH little-endian, then ST2 at 0x09
-constexpr uint8_t akCntl1 = 0x0A; // [4] BIT (1 = 16-bit), [3:0] MODE
+constexpr uint8_t akCntl1 = 0x0A; // [4] BIT (1 = 16-bit), [3:0] MODE (reads back as written)
 constexpr uint8_t akAsax = 0x10;  // ASAX..ASAZ, readable in fuse ROM access mode only
 
 constexpr uint8_t akWiaValue = 0x48;
@@ -91,47 +93,12 @@ int16_t littleEndian(const uint8_t* bytes) {
     return static_cast<int16_t>(static_cast<uint16_t>(bytes[1] << 8 | bytes[0]));
 }
 
-/** Bounded string builder for the set-up messages (no printf on the target). */
-class TextWriter {
-public:
-    TextWriter(char* text, size_t capacity) : text_(text), capacity_(capacity) {
-        if (capacity_ > 0) {
-            text_[0] = '\0';
-        }
-    }
-    TextWriter& operator<<(const char* s) {
-        while (*s != '\0') {
-            put(*s++);
-        }
-        return *this;
-    }
-    TextWriter& hex(uint8_t value) {
-        static const char digits[] = "0123456789ABCDEF";
-        put('0');
-        put('x');
-        put(digits[value >> 4]);
-        put(digits[value & 0x0F]);
-        return *this;
-    }
-
-private:
-    void put(char c) {
-        if (length_ + 1 < capacity_) {
-            text_[length_++] = c;
-            text_[length_] = '\0';
-        }
-    }
-    char* const text_;
-    const size_t capacity_;
-    size_t length_ = 0;
-};
-
 }  // namespace
 
 constexpr uint8_t ImuMpu9250::mpuAddress;
 constexpr uint8_t ImuMpu9250::magAddress;
 
-ImuMpu9250::ImuMpu9250(ImuI2cBus& bus) : bus_(bus) {}
+ImuMpu9250::ImuMpu9250(ImuI2cBus& bus, ImuBusPins* pins) : bus_(bus), pins_(pins) {}
 
 bool ImuMpu9250::write(uint8_t address, uint8_t reg, uint8_t value) {
     if (bus_.writeRegister(address, reg, value)) {
@@ -167,6 +134,20 @@ ImuSetupResult ImuMpu9250::setup(const ImuSettings& settings) {
         settings.dlpfCfg > 6) {
         return setupResult_ = ImuSetupResult::badSettings;
     }
+    settings_ = settings;
+    settings_.rateHz = static_cast<uint16_t>(internalRateHz / (smplrtDiv(settings.rateHz) + 1u));
+
+    // A slave left mid-byte by a reset holds SDA low; the controller would
+    // then time out on every transfer. Free the bus before Wire.begin().
+    bus_.end();
+    busClear_ = {ImuBusClearStatus::idle, 0};
+    if (pins_ != nullptr) {
+        busClear_ = imuBusClear(*pins_);
+    }
+    bus_.begin();
+    if (busClear_.status == ImuBusClearStatus::sdaStuck || busClear_.status == ImuBusClearStatus::sclStuck) {
+        return setupResult_ = ImuSetupResult::busStuck;
+    }
 
     // Reset first so set-up does not depend on what a previous run left behind.
     if (!write(mpuAddress, mpuPwrMgmt1, pwrMgmt1HReset)) {
@@ -176,29 +157,98 @@ ImuSetupResult ImuMpu9250::setup(const ImuSettings& settings) {
     if (!write(mpuAddress, mpuPwrMgmt1, pwrMgmt1ClkselAuto) || !read(mpuAddress, mpuWhoAmI, &whoAmI_, 1)) {
         return setupResult_ = ImuSetupResult::mpuNotResponding;
     }
-    if (whoAmI_ != 0x71 && whoAmI_ != 0x73) {
+    if (whoAmI_ != 0x70 && whoAmI_ != 0x71 && whoAmI_ != 0x73) {
         return setupResult_ = ImuSetupResult::mpuWrongWhoAmI;
     }
-
-    const uint8_t div = smplrtDiv(settings.rateHz);
-    if (!write(mpuAddress, mpuConfig, settings.dlpfCfg) || !write(mpuAddress, mpuSmplrtDiv, div) ||
-        !write(mpuAddress, mpuGyroConfig, static_cast<uint8_t>(gyroSel << 3)) ||
-        !write(mpuAddress, mpuAccelConfig, static_cast<uint8_t>(accelSel << 3)) ||
-        !write(mpuAddress, mpuIntPinCfg, intPinCfgBypassEn)) {
+    if (!writeMpuConfig()) {
         return setupResult_ = ImuSetupResult::mpuSetupFailed;
     }
-    settings_ = settings;
-    settings_.rateHz = static_cast<uint16_t>(internalRateHz / (div + 1u));
 
-    // A missing magnetometer still leaves a usable accel/gyro stream.
-    const ImuSetupResult magResult = setupMag();
+    // A missing magnetometer still leaves a usable accel/gyro stream. The
+    // MPU-6500 die has none, so it is not looked for.
+    const ImuSetupResult magResult = whoAmI_ == 0x70 ? ImuSetupResult::mpu6500 : setupMag();
 
     // Data-ready last, so the first interrupt comes from a fully configured chip.
     if (!write(mpuAddress, mpuIntEnable, intEnableRawRdy)) {
         return setupResult_ = ImuSetupResult::mpuSetupFailed;
     }
+    // What was written must read back: a chip that acknowledges but does not
+    // keep its registers is as unusable as one that does not answer.
+    if (checkConfig().status != ImuConfigCheck::ok) {
+        magPresent_ = false;
+        return setupResult_ = ImuSetupResult::mpuSetupFailed;
+    }
     imuOk_ = true;
     return setupResult_ = magResult;
+}
+
+bool ImuMpu9250::writeMpuConfig() {
+    const uint8_t div = smplrtDiv(settings_.rateHz);
+    return write(mpuAddress, mpuConfig, settings_.dlpfCfg) &&
+           write(mpuAddress, mpuSmplrtDiv, div) &&
+           write(mpuAddress, mpuGyroConfig, static_cast<uint8_t>(gyroFsSel(settings_.gyroFsDps) << 3)) &&
+           write(mpuAddress, mpuAccelConfig, static_cast<uint8_t>(accelFsSel(settings_.accelFsG) << 3)) &&
+           write(mpuAddress, mpuIntPinCfg, intPinCfgBypassEn);
+}
+
+ImuConfigCheck ImuMpu9250::checkConfig() {
+    ImuConfigCheck check = {ImuConfigCheck::ok, 0, 0, 0};
+    uint8_t pwr = 0;
+    uint8_t rates[4];  // SMPLRT_DIV, CONFIG, GYRO_CONFIG, ACCEL_CONFIG
+    uint8_t intCfg[2];  // INT_PIN_CFG, INT_ENABLE
+    if (!read(mpuAddress, mpuPwrMgmt1, &pwr, 1) || !read(mpuAddress, mpuSmplrtDiv, rates, sizeof rates) ||
+        !read(mpuAddress, mpuIntPinCfg, intCfg, sizeof intCfg)) {
+        check.status = ImuConfigCheck::busError;
+        return check;
+    }
+    const uint8_t expected[7][2] = {
+        {mpuPwrMgmt1, pwrMgmt1ClkselAuto},
+        {mpuSmplrtDiv, smplrtDiv(settings_.rateHz)},
+        {mpuConfig, settings_.dlpfCfg},
+        {mpuGyroConfig, static_cast<uint8_t>(gyroFsSel(settings_.gyroFsDps) << 3)},
+        {mpuAccelConfig, static_cast<uint8_t>(accelFsSel(settings_.accelFsG) << 3)},
+        {mpuIntPinCfg, intPinCfgBypassEn},
+        {mpuIntEnable, intEnableRawRdy},
+    };
+    const uint8_t actual[7] = {pwr, rates[0], rates[1], rates[2], rates[3], intCfg[0], intCfg[1]};
+    for (int i = 0; i < 7; i++) {
+        if (actual[i] != expected[i][1]) {
+            check = {ImuConfigCheck::mismatch, mpuAddress, expected[i][0], actual[i]};
+            return check;
+        }
+    }
+    if (magPresent_) {
+        uint8_t mode = 0;
+        if (!read(magAddress, akCntl1, &mode, 1)) {
+            check.status = ImuConfigCheck::busError;
+            return check;
+        }
+        if (mode != akModeContinuous2At16Bit) {
+            check = {ImuConfigCheck::mismatch, magAddress, akCntl1, mode};
+        }
+    }
+    return check;
+}
+
+bool ImuMpu9250::reapplyConfig() {
+    // CLKSEL first: after a reset the MPU runs on its less accurate internal oscillator.
+    if (!imuOk_ || !write(mpuAddress, mpuPwrMgmt1, pwrMgmt1ClkselAuto) || !writeMpuConfig()) {
+        return false;
+    }
+    if (magPresent_) {
+        uint8_t mode = 0;
+        if (!read(magAddress, akCntl1, &mode, 1)) {
+            return false;
+        }
+        if (mode != akModeContinuous2At16Bit && !startMagContinuous()) {
+            return false;
+        }
+    }
+    return write(mpuAddress, mpuIntEnable, intEnableRawRdy) && checkConfig().status == ImuConfigCheck::ok;
+}
+
+bool ImuMpu9250::startMagContinuous() {
+    return writeMagMode(akModePowerDown) && writeMagMode(akModeContinuous2At16Bit);
 }
 
 bool ImuMpu9250::writeMagMode(uint8_t mode) {
@@ -221,8 +271,7 @@ ImuSetupResult ImuMpu9250::setupMag() {
     // Every mode change goes through power-down (AK8963 §6.3). The fuse ROM
     // holds the per-chip sensitivity adjustment the host needs (§8.3.11).
     if (!writeMagMode(akModePowerDown) || !writeMagMode(akModeFuseRom) ||
-        !read(magAddress, akAsax, asa_, 3) || !writeMagMode(akModePowerDown) ||
-        !writeMagMode(akModeContinuous2At16Bit)) {
+        !read(magAddress, akAsax, asa_, 3) || !startMagContinuous()) {
         return ImuSetupResult::magSetupFailed;
     }
     magPresent_ = true;
@@ -234,7 +283,8 @@ ImuConfigResult ImuMpu9250::setRate(uint16_t rateHz) {
         return ImuConfigResult::badArgument;
     }
     const uint8_t div = smplrtDiv(rateHz);
-    if (!write(mpuAddress, mpuSmplrtDiv, div)) {
+    // Without a working chip the setting waits for the next set-up try.
+    if (imuOk_ && !write(mpuAddress, mpuSmplrtDiv, div)) {
         return ImuConfigResult::busError;
     }
     settings_.rateHz = static_cast<uint16_t>(internalRateHz / (div + 1u));
@@ -248,12 +298,13 @@ ImuConfigResult ImuMpu9250::setRanges(uint16_t gyroFsDps, uint8_t accelFsG) {
         return ImuConfigResult::badArgument;
     }
     // settings_ follows each register as it is written, so the info frame
-    // stays true to the chip even if the second write fails.
-    if (!write(mpuAddress, mpuGyroConfig, static_cast<uint8_t>(gyroSel << 3))) {
+    // stays true to the chip even if the second write fails. Without a
+    // working chip the settings wait for the next set-up try.
+    if (imuOk_ && !write(mpuAddress, mpuGyroConfig, static_cast<uint8_t>(gyroSel << 3))) {
         return ImuConfigResult::busError;
     }
     settings_.gyroFsDps = gyroFsDps;
-    if (!write(mpuAddress, mpuAccelConfig, static_cast<uint8_t>(accelSel << 3))) {
+    if (imuOk_ && !write(mpuAddress, mpuAccelConfig, static_cast<uint8_t>(accelSel << 3))) {
         return ImuConfigResult::busError;
     }
     settings_.accelFsG = accelFsG;
@@ -297,15 +348,30 @@ ImuMagStatus ImuMpu9250::readMag(int16_t mag[3]) {
 
 bool ImuMpu9250::pollDataReady(uint32_t* tUs) {
     uint8_t status = 0;
-    if (!read(mpuAddress, mpuIntStatus, &status, 1) || (status & intStatusRawDataRdy) == 0) {
+    if (!readIntStatus(&status) || (status & intStatusRawDataRdy) == 0) {
         return false;
     }
     *tUs = bus_.micros();
     return true;
 }
 
+bool ImuMpu9250::readIntStatus(uint8_t* status) {
+    return read(mpuAddress, mpuIntStatus, status, 1);
+}
+
+bool ImuMpu9250::describeBusClear(char* text, size_t capacity) const {
+    if (busClear_.status != ImuBusClearStatus::freed) {
+        return false;
+    }
+    ImuTextWriter out(text, capacity);
+    out << "I2C bus clear: SDA held low, freed after ";
+    out.decimal(busClear_.pulses);
+    out << " SCL pulses";
+    return true;
+}
+
 bool ImuMpu9250::describeSetup(char* text, size_t capacity, ImuLogLevel* level) const {
-    TextWriter out(text, capacity);
+    ImuTextWriter out(text, capacity);
     *level = imuOk_ ? ImuLogLevel::warning : ImuLogLevel::error;
     switch (setupResult_) {
         case ImuSetupResult::ok:
@@ -313,16 +379,23 @@ bool ImuMpu9250::describeSetup(char* text, size_t capacity, ImuLogLevel* level) 
         case ImuSetupResult::badSettings:
             out << "invalid IMU settings";
             break;
+        case ImuSetupResult::busStuck:
+            out << (busClear_.status == ImuBusClearStatus::sclStuck ? "I2C bus stuck: SCL held low"
+                                                                      : "I2C bus stuck: SDA low after 9 SCL pulses");
+            break;
         case ImuSetupResult::mpuNotResponding:
             out << "MPU-9250 not responding at I2C 0x68";
             break;
         case ImuSetupResult::mpuWrongWhoAmI:
             out << "WHO_AM_I ";
             out.hex(whoAmI_);
-            out << (whoAmI_ == 0x70 ? ": MPU-6500, no magnetometer" : ": not an MPU-9250/9255");
+            out << ": not an MPU-9250/9255/6500";
+            break;
+        case ImuSetupResult::mpu6500:
+            out << "WHO_AM_I 0x70: MPU-6500, no magnetometer";
             break;
         case ImuSetupResult::mpuSetupFailed:
-            out << "MPU-9250 set-up failed: I2C error";
+            out << "MPU-9250 set-up failed: I2C error or bad read-back";
             break;
         case ImuSetupResult::magNotResponding:
             out << "AK8963 not responding at I2C 0x0C: no magnetometer";

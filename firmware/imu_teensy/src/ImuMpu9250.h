@@ -12,6 +12,7 @@
 #include <stddef.h>
 #include <stdint.h>
 
+#include "ImuBusClear.h"
 #include "ImuFrame.h"
 #include "ImuI2cBus.h"
 
@@ -26,16 +27,18 @@ struct ImuSettings {
 constexpr ImuSettings imuDefaultSettings = {
     1000,  // Hz
     2000,  // °/s
-    4,     // g
+    16,    // g: a head's fast moves reach ~10 g; see docs/protocol.md "Why ±16 g and ±2000 °/s"
     1,     // 184 Hz gyro bandwidth
 };
 
 enum class ImuSetupResult : uint8_t {
     ok,
     badSettings,
+    busStuck,          ///< SDA or SCL still low after the bus clear
     mpuNotResponding,  ///< no acknowledge at 0x68
-    mpuWrongWhoAmI,    ///< WHO_AM_I not 0x71/0x73 (0x70 = MPU-6500, no magnetometer)
-    mpuSetupFailed,    ///< a register write failed after WHO_AM_I was accepted
+    mpuWrongWhoAmI,    ///< WHO_AM_I not 0x70/0x71/0x73
+    mpuSetupFailed,    ///< a register transfer failed, or a register read back wrong, after WHO_AM_I was accepted
+    mpu6500,           ///< accel/gyro usable, WHO_AM_I 0x70: an MPU-6500 die, which has no AK8963
     magNotResponding,  ///< accel/gyro usable, no AK8963 at 0x0C
     magWrongWia,       ///< accel/gyro usable, the device at 0x0C is not an AK8963
     magSetupFailed,    ///< accel/gyro usable, an AK8963 transfer failed during set-up
@@ -45,6 +48,14 @@ enum class ImuConfigResult : uint8_t {
     ok,
     badArgument,
     busError,  ///< the register write failed; the previous value stays in settings()
+};
+
+/** Outcome of reading the configuration back (ImuMpu9250::checkConfig). */
+struct ImuConfigCheck {
+    enum Status : uint8_t { ok, mismatch, busError } status;
+    uint8_t address;  ///< mismatch: the device (0x68 MPU, 0x0C AK8963)
+    uint8_t reg;      ///< mismatch: the first register that differs
+    uint8_t value;    ///< mismatch: what it reads
 };
 
 enum class ImuMagStatus : uint8_t {
@@ -60,10 +71,26 @@ public:
     static constexpr uint8_t mpuAddress = 0x68;  // AD0 low
     static constexpr uint8_t magAddress = 0x0C;
 
-    explicit ImuMpu9250(ImuI2cBus& bus);
+    /** pins: the bus lines as GPIO for the bus clear; nullptr where they cannot be reached. */
+    explicit ImuMpu9250(ImuI2cBus& bus, ImuBusPins* pins = nullptr);
 
-    /** Resets and configures both chips. Takes ~110 ms (reset and mode-change delays). */
+    /**
+     * Clears the bus (if pins were given), (re)starts the controller, resets
+     * and configures both chips and reads the configuration back. Takes
+     * ~110 ms (reset and mode-change delays). The settings are kept even if
+     * set-up fails, for the next try.
+     */
     ImuSetupResult setup(const ImuSettings& settings);
+
+    /** Reads back the registers set-up wrote (MPU, and AK8963 CNTL1 if present). */
+    ImuConfigCheck checkConfig();
+
+    /**
+     * Writes the configuration again without H_RESET (after the MPU reset
+     * itself, e.g. a brown-out) and checks it; the AK8963's mode is restored if
+     * it differs. Returns true if the read-back then matches.
+     */
+    bool reapplyConfig();
 
     ImuConfigResult setRate(uint16_t rateHz);
     ImuConfigResult setRanges(uint16_t gyroFsDps, uint8_t accelFsG);
@@ -76,6 +103,18 @@ public:
 
     /** Polling alternative to the INT pin: reads (and so clears) INT_STATUS; stamps *tUs when data is ready. */
     bool pollDataReady(uint32_t* tUs);
+
+    /** Reads (and so clears) INT_STATUS. */
+    bool readIntStatus(uint8_t* status);
+
+    /** The platform clock, micros(). */
+    uint32_t micros() { return bus_.micros(); }
+
+    /**
+     * Describes the last bus clear if it had to free the bus (a warning even
+     * when set-up then succeeded). Returns false, writing nothing, otherwise.
+     */
+    bool describeBusClear(char* text, size_t capacity) const;
 
     /**
      * Writes a NUL-terminated, human-readable description of a failed setup()
@@ -93,14 +132,19 @@ public:
     /** The configuration in effect; rateHz is the real rate, 1000 / (SMPLRT_DIV + 1). */
     const ImuSettings& settings() const { return settings_; }
     uint16_t i2cErrors() const { return i2cErrors_; }
+    ImuBusClearResult busClear() const { return busClear_; }
 
 private:
     bool write(uint8_t address, uint8_t reg, uint8_t value);
     bool read(uint8_t address, uint8_t reg, uint8_t* buffer, size_t length);
     bool writeMagMode(uint8_t mode);
     ImuSetupResult setupMag();
+    bool writeMpuConfig();
+    bool startMagContinuous();
 
     ImuI2cBus& bus_;
+    ImuBusPins* const pins_;
+    ImuBusClearResult busClear_ = {ImuBusClearStatus::idle, 0};
     ImuSettings settings_ = imuDefaultSettings;
     ImuSetupResult setupResult_ = ImuSetupResult::mpuNotResponding;
     bool imuOk_ = false;
