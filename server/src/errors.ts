@@ -27,6 +27,8 @@ export type ImuErrorCode =
   | 'IMU_ERR_UNKNOWN_FILTER'
   | 'IMU_ERR_INTERNAL'
   | 'IMU_ERR_TIME_JUMP'
+  | 'IMU_ERR_COURSE_MODE'
+  | 'IMU_ERR_NOT_COURSE_BOARD'
   // Page-side (web/js/ws-client.js): a command could not reach the bridge or got no reply.
   | 'IMU_ERR_DISCONNECTED'
   | 'IMU_ERR_TIMEOUT';

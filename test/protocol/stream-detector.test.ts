@@ -48,6 +48,16 @@ describe('StreamDemux', () => {
     }
   });
 
+  it("emits each text line, the probed ones included, as 'line' for relaying", () => {
+    const demux = new StreamDemux();
+    const lines: string[] = [];
+    demux.on('line', (l: string) => lines.push(l));
+    for (const c of chunked(Buffer.concat([TEXT, Buffer.from('WARNING: I2C problem\r\n')]), 7)) demux.push(c);
+    expect(lines).toHaveLength(601);
+    expect(lines[0]).toBe('QG 1.000 0.000 0.000 0.000');
+    expect(lines[600]).toBe('WARNING: I2C problem');
+  });
+
   it('starts mid-stream: garbage or a half frame before binary still gives binary', () => {
     const { kinds, frames } = run([Buffer.from('\xff\x13garbage', 'latin1'), DUMP.subarray(17)]);
     expect(kinds).toEqual(['binary']);

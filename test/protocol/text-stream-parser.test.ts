@@ -33,7 +33,22 @@ describe('parseCourseLine', () => {
       name: 'GYR_BIAS',
       values: [0.12345, -0.5, 1],
     });
-    expect(parseCourseLine('Measuring bias')).toEqual({ kind: 'message', text: 'Measuring bias' });
+    expect(parseCourseLine('Measuring bias')).toEqual({ kind: 'message', text: 'Measuring bias', level: 'info' });
+    expect(parseCourseLine('WARNING: I2C problem, try unplugging your VRduino and plugging it back in!\r')).toEqual({
+      kind: 'message',
+      text: 'WARNING: I2C problem, try unplugging your VRduino and plugging it back in!',
+      level: 'warn',
+    });
+  });
+
+  it("parses the pose-tracking firmware's lines (println's trailing space and \\r included)", () => {
+    expect(parseCourseLine('QH 0.707 0.000 0.707 0.000')).toEqual({ kind: 'pose', name: 'QH', values: [0.707, 0, 0.707, 0] });
+    expect(parseCourseLine('PS 1.000 -2.000 -500.000')).toEqual({ kind: 'pose', name: 'PS', values: [1, -2, -500] });
+    expect(parseCourseLine('BS 2.000 -1.000 1')).toEqual({ kind: 'pose', name: 'BS', values: [2, -1, 1] });
+    expect(parseCourseLine('NP 1 1 1 1 1 1 1 1 \r')).toEqual({ kind: 'pose', name: 'NP', values: [1, 1, 1, 1, 1, 1, 1, 1] });
+    expect(parseCourseLine('PD -0.040 0.040 0.040 0.040 -0.040 -0.040 0.040 -0.040 \r')).toMatchObject({ kind: 'pose', name: 'PD' });
+    expect(parseCourseLine('PS 1 2')).toBe('malformed');
+    expect(parseCourseLine('NP')).toBe('malformed');
   });
 
   it('renormalises QC/QG quaternions (3 decimals as printed)', () => {
@@ -102,6 +117,14 @@ describe('TextLineParserCore', () => {
     const { records, core } = parseAll(`${long}\nACC: 0 0 9.8\n`, 64);
     expect(records).toEqual([{ kind: 'acc', acc: [0, 0, 9.8] }]);
     expect(core.counters.too_long).toBe(1);
+  });
+
+  it('hands every non-blank line that fits to onLine, trimmed, understood or not', () => {
+    const core = new TextLineParserCore();
+    const lines: string[] = [];
+    core.onLine = (l) => lines.push(l);
+    core.push(Buffer.from(`QC 1 0 0 0\r\n\nbogus line\nNP 1 1 \r\n${'x'.repeat(MAX_TEXT_LINE + 1)}\n`), () => undefined);
+    expect(lines).toEqual(['QC 1 0 0 0', 'bogus line', 'NP 1 1']);
   });
 
   it('never throws on arbitrary bytes', () => {

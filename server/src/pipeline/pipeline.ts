@@ -26,6 +26,7 @@ import { DEVICE_FILTER_NAME, TextStreamView } from './text-stream-view.js';
 import type { TextRecord } from '../protocol/text-stream-parser.js';
 import type { CalibrationStore } from '../calibration/calibration-store.js';
 import type { OrientationOutput, OrientationUpdate } from './orientation-output.js';
+import { CourseBoardControl } from './course-board-control.js';
 
 /** Where the pipeline's messages go (the WebSocket hub, or a test double). */
 export interface MessageSink {
@@ -87,6 +88,8 @@ export class Pipeline {
   private readonly rate = new RateMeter();
   private readonly throttle = new LogThrottle();
   private readonly textView = new TextStreamView();
+  /** A course board's firmware, mode and bias lines; selects a streaming mode when it shows INFO. */
+  readonly course: CourseBoardControl;
   private readonly opts: Required<Omit<PipelineOptions, 'log'>>;
   private readonly serverLog: NonNullable<PipelineOptions['log']>;
   private predict: Predict = { enabled: false, horizon_ms: 20 };
@@ -131,6 +134,10 @@ export class Pipeline {
       if (st.error) this.log('error', st.error.message, st.error.code as ImuErrorCode);
       this.pushStatus();
     });
+    this.course = new CourseBoardControl(
+      (bytes) => this.source.write(bytes),
+      (level, message, code) => this.log(level, message, code),
+    );
     this.session = new DeviceSession({
       sample: (s) => this.sample(s),
       info: (info, changed) => {
@@ -217,6 +224,7 @@ export class Pipeline {
       filter: { name: this.bank.mainName, params: this.bank.mainParams() },
       predict: { ...this.predict },
       calibration: this.calibration.status(),
+      course: this.session.stream === 'text' ? this.course.status() : null,
     });
   }
 
@@ -274,6 +282,13 @@ export class Pipeline {
           this.changed(`gyro bias ${bias.map((x) => x.toFixed(5)).join(', ')} rad/s`);
           return { bias };
         });
+      case 'course_key':
+        if (this.session.stream !== 'text') {
+          throw new ImuError('IMU_ERR_NOT_COURSE_BOARD', `course_key: the device is not a course board (it speaks ${this.session.stream ?? 'nothing yet'})`);
+        }
+        this.course.key(c.key);
+        this.log('info', `sent '${c.key}' to the course board`);
+        return { key: c.key };
       case 'mag_cal_start':
         return this.calibration.magCalStart();
       case 'mag_cal_stop': {
@@ -335,6 +350,8 @@ export class Pipeline {
   }
 
   private textRecord(r: TextRecord): void {
+    this.course.record(r);
+    if (r.kind === 'message') this.log(r.level, `device: ${r.text}`);
     const p = this.textView.plotSample(r);
     if (p !== null) {
       this.rate.add(p.t);
@@ -368,7 +385,10 @@ export class Pipeline {
 
   private sourceStatus(s: SourceStatus): void {
     this.calibration.setDevice(s.serialNumber);
-    if (s.state === 'open' && this.lastState !== 'open') this.session.portOpened();
+    if (s.state === 'open' && this.lastState !== 'open') {
+      this.session.portOpened();
+      this.course.portOpened();
+    }
     if (s.state !== this.lastState && s.error) this.log(s.state === 'error' ? 'error' : 'warn', `${s.name}: ${s.error.message}`, s.error.code as ImuErrorCode);
     else if (s.state !== this.lastState) this.log('info', `${s.kind} ${s.name}: ${s.state}`);
     this.lastState = s.state;

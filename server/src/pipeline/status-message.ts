@@ -5,6 +5,7 @@ import type { DecoderCounters } from '../protocol/frame-decoder.js';
 import type { SessionCounters } from './device-session.js';
 import type { RecordingState } from './recorder.js';
 import type { ReplayState } from './replay-control.js';
+import type { CourseBoardStatus } from './course-board-control.js';
 
 /** Everything the status message is made of. */
 export interface StatusSnapshot {
@@ -20,6 +21,8 @@ export interface StatusSnapshot {
   filter: { name: string; params: object };
   predict: { enabled: boolean; horizon_ms: number };
   calibration: object | null;
+  /** A course board's firmware, mode and INFO lines (text stream only), else null. */
+  course?: CourseBoardStatus | null;
 }
 
 /** The `status` message. */
@@ -43,6 +46,8 @@ export interface StatusMessage {
   filter: { name: string; params: object };
   predict: { enabled: boolean; horizon_ms: number };
   calibration: object | null;
+  /** Course text stream: what the board runs and shows (docs/websocket.md), else null. */
+  course: CourseBoardStatus | null;
 }
 
 /** The message for `s` (pure). */
@@ -85,5 +90,6 @@ export function buildStatus(s: StatusSnapshot): StatusMessage {
     filter: s.filter,
     predict: s.predict,
     calibration: s.calibration,
+    course: s.course ?? null,
   };
 }

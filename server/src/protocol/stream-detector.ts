@@ -5,6 +5,7 @@
  * `StreamDemux` (an EventEmitter; feed it with `push(chunk)`) emits:
  * - `'kind'` (`'binary' | 'text'`) once the stream is recognised, and again if it changes;
  * - `'frame'` (DeviceFrame) for each binary frame, `'text'` (TextRecord) for each text record;
+ * - `'line'` (string, trimmed) for each non-blank text line, understood or not (for relaying);
  * - `'warning'` (DecoderWarning) for dropped binary frames.
  * Rules: one valid CRC-checked frame means binary (text lines contain no 0x00, so they can never
  * form one); two recognised text records and no 0x00 byte mean text. Until then at most
@@ -41,6 +42,7 @@ export class StreamDemux extends EventEmitter {
   constructor() {
     super();
     this.binary = new FrameDecoderCore({ onWarning: (w) => this.emit('warning', w) });
+    this.text.onLine = (line) => this.emit('line', line);
   }
 
   /** The recognised stream, or null while probing. */

@@ -29,8 +29,15 @@ export type TextRecord =
   | { kind: 'flat'; gyrDeg: number; accDeg: number; compDeg: number }
   /** Mode 0 lines: `nReads/sec` (1 value), `GYR_BIAS`/`GYR_VAR` (deg/s), `ACC_BIAS`/`ACC_VAR` (m/s²). */
   | { kind: 'info'; name: 'nReads/sec' | 'GYR_BIAS' | 'GYR_VAR' | 'ACC_BIAS' | 'ACC_VAR'; values: number[] }
-  /** `Measuring bias` (after the `b` command). */
-  | { kind: 'message'; text: string };
+  /** Pose-tracking firmware: `QH w x y z` (orientation from the base station), `PS x y z` (position,
+   *  mm), `BS pitch roll mode` (base-station tilt, degrees, and mode 0-2 = A-C), `NP n…` (pulse
+   *  counts per photodiode axis), `PD x…` (2-D photodiode positions); values as sent. */
+  | { kind: 'pose'; name: PoseLineName; values: number[] }
+  /** `Measuring bias` (after the `b` command, level info) or `WARNING: …` (level warn), verbatim. */
+  | { kind: 'message'; text: string; level: 'info' | 'warn' };
+
+/** Line names of the pose-tracking homework's firmware. */
+export type PoseLineName = 'QH' | 'PS' | 'BS' | 'NP' | 'PD';
 
 /** Counters of the text parser. */
 export interface TextParserCounters {
@@ -73,6 +80,15 @@ const INFO_NAMES: Record<string, { name: 'nReads/sec' | 'GYR_BIAS' | 'GYR_VAR' |
   'GYR_VAR:': { name: 'GYR_VAR', n: 3 },
   'ACC_BIAS:': { name: 'ACC_BIAS', n: 3 },
   'ACC_VAR:': { name: 'ACC_VAR', n: 3 },
+};
+
+/** Field counts of the pose-tracking lines (NP and PD print one value per photodiode axis). */
+const POSE_LINES: Record<string, { min: number; max: number }> = {
+  QH: { min: 4, max: 4 },
+  PS: { min: 3, max: 3 },
+  BS: { min: 3, max: 3 },
+  NP: { min: 1, max: 16 },
+  PD: { min: 1, max: 16 },
 };
 
 /** Parses one line (no terminator); 'unknown' or 'malformed' when it is not a record. */
@@ -120,7 +136,15 @@ export function parseCourseLine(line: string): TextRecord | 'unknown' | 'malform
         const v = nums(info.n);
         return v ? { kind: 'info', name: info.name, values: v } : 'malformed';
       }
-      if (line.trim() === 'Measuring bias') return { kind: 'message', text: 'Measuring bias' };
+      const pose = POSE_LINES[head];
+      if (pose) {
+        const n = f.length - 1;
+        const v = n >= pose.min && n <= pose.max ? nums(n) : null;
+        return v ? { kind: 'pose', name: head as PoseLineName, values: v } : 'malformed';
+      }
+      const text = line.trim();
+      if (text === 'Measuring bias') return { kind: 'message', text, level: 'info' };
+      if (text.startsWith('WARNING')) return { kind: 'message', text, level: 'warn' };
       return 'unknown';
     }
   }
@@ -129,6 +153,8 @@ export function parseCourseLine(line: string): TextRecord | 'unknown' | 'malform
 /** Synchronous line splitter + parser with bounded memory. */
 export class TextLineParserCore {
   readonly counters: TextParserCounters = { bytes: 0, lines: 0, records: 0, unknown: 0, malformed: 0, too_long: 0 };
+  /** Called with every complete, non-blank line that fits (trimmed, understood or not); for relaying. */
+  onLine: ((line: string) => void) | null = null;
   private line = '';
   private overlong = false;
 
@@ -157,6 +183,7 @@ export class TextLineParserCore {
     if (this.overlong) {
       c.too_long++;
     } else if (this.line.trim() !== '') {
+      if (this.onLine !== null) this.onLine(this.line.trim());
       const r = parseCourseLine(this.line);
       if (r === 'unknown') c.unknown++;
       else if (r === 'malformed') c.malformed++;

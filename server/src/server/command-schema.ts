@@ -16,7 +16,13 @@ export type Command =
   | { cmd: 'replay_resume' }
   | { cmd: 'replay_speed'; speed: number }
   | { cmd: 'mag_cal_start' }
-  | { cmd: 'mag_cal_stop' };
+  | { cmd: 'mag_cal_stop' }
+  /** A key for a course-firmware board: stream mode digit, `r` reset, `b` bias. */
+  | { cmd: 'course_key'; key: CourseKey };
+
+/** Keys a page may send to a course-firmware board (stream mode digits, reset, bias). */
+export const COURSE_KEYS = Object.freeze(['0', '1', '2', '3', '4', '5', 'r', 'b'] as const);
+export type CourseKey = (typeof COURSE_KEYS)[number];
 
 /** Every command name. */
 export type CommandName = Command['cmd'];
@@ -121,6 +127,11 @@ const SPECS: Readonly<Record<CommandName, ArgSpec>> = Object.freeze({
       throw new Bad("argument 'name' must be a file name of 1..64 characters [A-Za-z0-9._-], not starting with '.'");
     }
     return { cmd: 'record_start', name: a.name };
+  },
+  course_key: (a) => {
+    allowKeys(a, ['key']);
+    if (typeof a.key !== 'string' || !(COURSE_KEYS as readonly string[]).includes(a.key)) throw new Bad(`argument 'key' must be one of ${COURSE_KEYS.join(' ')}`);
+    return { cmd: 'course_key', key: a.key as CourseKey };
   },
   replay_speed: (a) => {
     allowKeys(a, ['speed']);
