@@ -15,6 +15,8 @@ import { CalibrationStore } from '../calibration/calibration-store.js';
 import { consoleLog } from './console-log.js';
 import { DEFAULT_OPENTRACK_OPTIONS, OPENTRACK_DEFAULT_PORT, OpentrackSender, parseHostPort } from '../outputs/opentrack-sender.js';
 import type { OrientationOutput } from '../pipeline/orientation-output.js';
+import { DEFAULT_SLIMEVR_OPTIONS, SlimeVrSender } from '../outputs/slimevr-sender.js';
+import { SLIME_DEFAULT_PORT, SLIME_POSITIONS, type SlimePosition } from '../outputs/slimevr-packets.js';
 import { numberOption, UsageError, type CliIo } from './cli-io.js';
 
 /** The recording `--auto` replays when no device is found. */
@@ -35,6 +37,8 @@ interface ServeOptions {
   mag: boolean;
   opentrack?: string | true;
   opentrackRate: string;
+  slimevr?: string | true;
+  slimevrPosition: string;
 }
 
 /** Adds `serve` to `program`. */
@@ -56,6 +60,8 @@ export function registerServeCommand(program: Command, io: CliIo): void {
     .option('--no-mag', 'do not use the magnetometer (6D)')
     .option('--opentrack [host:port]', `send the orientation to opentrack's "UDP over network" input (default 127.0.0.1:${OPENTRACK_DEFAULT_PORT})`)
     .option('--opentrack-rate <hz>', 'opentrack send rate, Hz (0 = every sample)', '0')
+    .option('--slimevr [host:port]', `appear to a SlimeVR server as a tracker (default 127.0.0.1:${SLIME_DEFAULT_PORT})`)
+    .option('--slimevr-position <part>', `body part announced to SlimeVR (${Object.keys(SLIME_POSITIONS).join(', ')})`, 'head')
     .action(async (o: ServeOptions) => {
       await serve(o, io);
     });
@@ -81,6 +87,14 @@ async function serve(o: ServeOptions, io: CliIo): Promise<void> {
   }
   const log = consoleLog(io);
   const source = await chooseSource(o, speed, io);
+  if (o.slimevr !== undefined) {
+    const target = o.slimevr === true ? { host: DEFAULT_SLIMEVR_OPTIONS.host, port: SLIME_DEFAULT_PORT } : parseHostPort(o.slimevr, 'slimevr');
+    if (!Object.hasOwn(SLIME_POSITIONS, o.slimevrPosition)) {
+      throw new UsageError(`option '--slimevr-position': '${o.slimevrPosition}' is not one of ${Object.keys(SLIME_POSITIONS).join(', ')}`);
+    }
+    const st = source.status();
+    outputs.push(new SlimeVrSender({ ...target, position: o.slimevrPosition as SlimePosition, deviceName: st.serialNumber ?? st.name }));
+  }
   if (!isLoopbackHost(o.host)) {
     io.err(`warning: listening on ${o.host}: anyone on your network can open the page and control the tracker`);
   }

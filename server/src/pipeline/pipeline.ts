@@ -346,7 +346,14 @@ export class Pipeline {
     u.rate = rate;
     u.predictMs = this.predict.enabled ? this.predict.horizon_ms : 0;
     u.qOut = this.predict.enabled ? predictOrientation(q, rate, this.predict.horizon_ms / 1000, this.qOutPred) : q;
-    for (const o of this.outputs) o.update(u);
+    for (const o of this.outputs) {
+      try {
+        o.update(u);
+      } catch (err) {
+        // A broken output must not stop the sample path or the page.
+        this.log('error', `output ${String(o.status().kind)}: ${(err as Error).message}`, 'IMU_ERR_INTERNAL');
+      }
+    }
   }
 
   private textRecord(r: TextRecord): void {

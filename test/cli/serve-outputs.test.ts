@@ -1,8 +1,9 @@
-/** `serve --opentrack`: a replayed recording reaches a UDP receiver as opentrack datagrams. */
+/** `serve --opentrack` / `--slimevr`: a replayed recording reaches opentrack's and SlimeVR's UDP inputs. */
 import { createSocket } from 'node:dgram';
 import type { AddressInfo } from 'node:net';
 import { describe, expect, it } from 'vitest';
 import { startServe } from '../reliability/serve-process.js';
+import { startFakeSlimeVrServer } from '../helpers/fake-slimevr-server.js';
 
 describe('serve --opentrack', () => {
   it('sends six finite doubles per datagram at the chosen rate and names the target', async () => {
@@ -39,5 +40,29 @@ describe('serve --opentrack', () => {
 
   it('refuses a malformed target naming the option', async () => {
     await expect(startServe(['--replay', 'test/fixtures/broad07-fast-rotation-10s.dump', '--opentrack', 'nowhere:99999'])).rejects.toThrow(/opentrack/);
+  });
+});
+
+describe('serve --slimevr', () => {
+  it('registers with a SlimeVR server as a tracker at the chosen body position and streams rotations', async () => {
+    const server = await startFakeSlimeVrServer();
+    try {
+      const serve = await startServe(['--replay', 'data/replay/broad-02-synth.dump', '--slimevr', `127.0.0.1:${server.port}`, '--slimevr-position', 'chest']);
+      const t0 = Date.now();
+      while (server.rotations.length < 50 && Date.now() - t0 < 10_000) await new Promise((r) => setTimeout(r, 20));
+      expect(serve.output()).toContain(`slimevr → udp 127.0.0.1:${server.port}`);
+      serve.child.kill('SIGTERM');
+      expect(await serve.exited).toBe(0);
+      expect(server.handshakes.length).toBeGreaterThanOrEqual(1);
+      expect(server.sensors[0]).toMatchObject({ sensorId: 0, status: 1, position: 4 });
+      expect(server.rotations.length).toBeGreaterThanOrEqual(50);
+      for (const r of server.rotations) expect(Math.hypot(...r.q)).toBeCloseTo(1, 5);
+    } finally {
+      await server.close();
+    }
+  });
+
+  it('refuses an unknown body position', async () => {
+    await expect(startServe(['--replay', 'data/replay/broad-02-synth.dump', '--slimevr', '--slimevr-position', '__proto__'])).rejects.toThrow(/slimevr-position/);
   });
 });
