@@ -3,6 +3,8 @@ import { defineConfig } from 'vitest/config';
 export default defineConfig({
   test: {
     include: ['test/**/*.test.ts'],
+    // bin/imu-bridge.js runs dist/: rebuild it first when a source changed.
+    globalSetup: ['test/setup/build-dist.ts'],
     testTimeout: 30_000,
     hookTimeout: 60_000,
     // Browser, pty and accuracy tests are CPU-heavy; two workers match the CI machine.

@@ -1,7 +1,7 @@
 import { describe, it, expect, beforeAll, afterAll } from 'vitest';
 import { mkdtempSync, mkdirSync, writeFileSync } from 'node:fs';
 import { tmpdir } from 'node:os';
-import { join, resolve } from 'node:path';
+import { join } from 'node:path';
 import { request } from 'node:http';
 import { startHttpServer, isLoopbackHost, type HttpServerHandle } from '../../server/src/server/http-server.js';
 
@@ -26,7 +26,7 @@ beforeAll(async () => {
   mkdirSync(join(web, 'js'));
   writeFileSync(join(web, 'js', 'app.js'), 'export {};');
   writeFileSync(join(web, 'style.css'), 'body{}');
-  h = await startHttpServer({ host: '127.0.0.1', port: 0, webDir: web, nodeModulesDir: resolve('node_modules') });
+  h = await startHttpServer({ host: '127.0.0.1', port: 0, webDir: web });
 });
 afterAll(async () => {
   await h.close();
@@ -80,6 +80,6 @@ describe('http server', () => {
   });
 
   it('reports a taken port as IMU_ERR_BAD_OPTION', async () => {
-    await expect(startHttpServer({ port: h.port, webDir: web, nodeModulesDir: 'node_modules' })).rejects.toMatchObject({ code: 'IMU_ERR_BAD_OPTION' });
+    await expect(startHttpServer({ port: h.port, webDir: web })).rejects.toMatchObject({ code: 'IMU_ERR_BAD_OPTION' });
   });
 });

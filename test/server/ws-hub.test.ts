@@ -14,7 +14,7 @@ const logs: string[] = [];
 const commands: Command[] = [];
 
 async function setup(opts: WsHubOptions = {}): Promise<void> {
-  h = await startHttpServer({ port: 0, webDir: mkdtempSync(join(tmpdir(), 'imu-web-')), nodeModulesDir: 'node_modules' });
+  h = await startHttpServer({ port: 0, webDir: mkdtempSync(join(tmpdir(), 'imu-web-')) });
   hub = new WsHub(
     h,
     {

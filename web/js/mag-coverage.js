@@ -47,7 +47,12 @@ export class MagCoverage {
   bin() {
     const lo = [Infinity, Infinity, Infinity];
     const hi = [-Infinity, -Infinity, -Infinity];
-    for (const p of this.points) for (let a = 0; a < 3; a++) (lo[a] = Math.min(lo[a], p[a])), (hi[a] = Math.max(hi[a], p[a]));
+    for (const p of this.points) {
+      for (let a = 0; a < 3; a++) {
+        lo[a] = Math.min(lo[a], p[a]);
+        hi[a] = Math.max(hi[a], p[a]);
+      }
+    }
     const c = [0, 1, 2].map((a) => (lo[a] + hi[a]) / 2);
     this.counts.fill(0);
     for (const p of this.points) {

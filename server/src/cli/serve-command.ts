@@ -1,6 +1,5 @@
 /** `imu-bridge serve`: the tracker with its page, from a serial port, a replay or (with --auto) whatever is there. */
 import { existsSync } from 'node:fs';
-import { join } from 'node:path';
 import type { Command } from 'commander';
 import { ImuError } from '../errors.js';
 import type { ByteSource } from '../sources/byte-source.js';
@@ -10,7 +9,8 @@ import { SyntheticSource } from '../sources/synthetic-source.js';
 import { findTeensy, listPorts } from '../sources/port-finder.js';
 import { DEFAULT_FILTER_NAME, listFilters } from '../fusion/filter-registry.js';
 import { isLoopbackHost } from '../server/http-server.js';
-import { REPO_ROOT, startBridge } from '../server/bridge.js';
+import { startBridge } from '../server/bridge.js';
+import { PACKAGE_ROOT, packagePath } from '../package-info.js';
 import { CalibrationStore } from '../calibration/calibration-store.js';
 import { consoleLog } from './console-log.js';
 import { DEFAULT_OPENTRACK_OPTIONS, OPENTRACK_DEFAULT_PORT, OpentrackSender, parseHostPort } from '../outputs/opentrack-sender.js';
@@ -20,7 +20,7 @@ import { SLIME_DEFAULT_PORT, SLIME_POSITIONS, type SlimePosition } from '../outp
 import { numberOption, UsageError, type CliIo } from './cli-io.js';
 
 /** The recording `--auto` replays when no device is found. */
-export const BUNDLED_REPLAY = join(REPO_ROOT, 'data', 'replay', 'broad-02-synth.dump');
+export const BUNDLED_REPLAY = packagePath('data', 'replay', 'broad-02-synth.dump');
 
 interface ServeOptions {
   port?: string;
@@ -131,7 +131,7 @@ async function chooseSource(o: ServeOptions, speed: number, io: CliIo): Promise<
     return new SerialSource(teensy.serialNumber ? { serialNumber: teensy.serialNumber } : { path: teensy.path });
   }
   const seen = ports.length > 0 ? ports.map((p) => p.path).join(', ') : 'none';
-  io.err(`no device found (ports seen: ${seen}); replaying bundled recording ${BUNDLED_REPLAY.slice(REPO_ROOT.length + 1)}`);
+  io.err(`no device found (ports seen: ${seen}); replaying bundled recording ${BUNDLED_REPLAY.slice(PACKAGE_ROOT.length + 1)}`);
   if (!existsSync(BUNDLED_REPLAY)) throw new ImuError('IMU_ERR_FILE', `bundled recording ${BUNDLED_REPLAY} is missing (run: npx tsx test/fixtures/make-replay.ts)`, { path: BUNDLED_REPLAY });
   return new ReplaySource({ path: BUNDLED_REPLAY, loop: true, speed });
 }

@@ -7,6 +7,7 @@ import type { Quat } from '../math/quat.js';
 import type { Vec3 } from '../math/vec3.js';
 import { predictOrientation } from '../fusion/predictor.js';
 import type { ImuSample } from '../sample.js';
+import { PACKAGE_VERSION } from '../package-info.js';
 import type { ByteSource, SourceStatus } from '../sources/byte-source.js';
 import { DEFAULT_FILTER_NAME, listFilters } from '../fusion/filter-registry.js';
 import type { InfoFrame } from '../protocol/frames.js';
@@ -69,7 +70,7 @@ export const DEFAULT_PIPELINE_OPTIONS = Object.freeze({
   startupBias: true,
   statusHz: 2,
   plotHz: 10,
-  server: Object.freeze({ name: 'imu-bridge', version: '0.1.0' }),
+  server: Object.freeze({ name: 'imu-bridge', version: PACKAGE_VERSION }),
 });
 
 /** Prediction settings. */

@@ -6,14 +6,14 @@
  * - `'kind'` (`'binary' | 'text'`) once the stream is recognised, and again if it changes;
  * - `'frame'` (DeviceFrame) for each binary frame, `'text'` (TextRecord) for each text record;
  * - `'line'` (string, trimmed) for each non-blank text line, understood or not (for relaying);
- * - `'warning'` (DecoderWarning) for dropped binary frames.
+ * - `'warning'` (a DecoderWarning of frame-decoder.ts) for dropped binary frames.
  * Rules: one valid CRC-checked frame means binary (text lines contain no 0x00, so they can never
  * form one); two recognised text records and no 0x00 byte mean text. Until then at most
  * PROBE_BYTES are held (the oldest are dropped). After a decision, PROBE_BYTES without any valid
  * output from the chosen parser send the demux back to probing (e.g. the board was reflashed).
  */
 import { EventEmitter } from 'node:events';
-import { FrameDecoderCore, type DecoderCounters, type DecoderWarning } from './frame-decoder.js';
+import { FrameDecoderCore, type DecoderCounters } from './frame-decoder.js';
 import type { DeviceFrame } from './frames.js';
 import { TextLineParserCore, type TextParserCounters, type TextRecord } from './text-stream-parser.js';
 

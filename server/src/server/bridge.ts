@@ -1,15 +1,10 @@
 /** The running bridge: HTTP server + WebSocket hub + pipeline for one source. */
-import { fileURLToPath } from 'node:url';
-import { dirname, join, resolve } from 'node:path';
 import type { ImuErrorCode } from '../errors.js';
 import type { ByteSource } from '../sources/byte-source.js';
 import { Pipeline, type PipelineOptions } from '../pipeline/pipeline.js';
 import type { OrientationOutput } from '../pipeline/orientation-output.js';
 import { startHttpServer, type HttpServerHandle } from './http-server.js';
 import { WsHub, type LogLevel, type WsHubOptions } from './ws-hub.js';
-
-/** The repository root (this file is server/src/server/bridge.ts). */
-export const REPO_ROOT = resolve(dirname(fileURLToPath(import.meta.url)), '..', '..', '..');
 
 /** Options of {@link startBridge}. */
 export interface BridgeOptions extends Omit<PipelineOptions, 'log'> {
@@ -18,10 +13,8 @@ export interface BridgeOptions extends Omit<PipelineOptions, 'log'> {
   host?: string;
   /** HTTP port; default 8080, 0 = any free port. */
   port?: number;
-  /** Page folder; default `<repo>/web`. */
+  /** Page folder; default the package's web/. */
   webDir?: string;
-  /** node_modules with three and uplot; default `<repo>/node_modules`. */
-  nodeModulesDir?: string;
   /** Extra WebSocket origins. */
   allowOrigins?: string[];
   /** Hub tuning (tests, benchmarks). */
@@ -46,15 +39,10 @@ export interface Bridge {
 /** Starts everything; rejects with `IMU_ERR_BAD_OPTION` when the port cannot be bound. */
 export async function startBridge(o: BridgeOptions): Promise<Bridge> {
   const log = o.log ?? (() => undefined);
-  const { source, host, port, webDir, nodeModulesDir, allowOrigins, hub: hubOptions, log: _log, outputs, ...pipelineOptions } = o;
+  const { source, host, port, webDir, allowOrigins, hub: hubOptions, log: _log, outputs, ...pipelineOptions } = o;
   const pipeline = new Pipeline(source, { ...pipelineOptions, log });
   for (const output of outputs ?? []) pipeline.addOutput(output);
-  const http = await startHttpServer({
-    host,
-    port,
-    webDir: webDir ?? join(REPO_ROOT, 'web'),
-    nodeModulesDir: nodeModulesDir ?? join(REPO_ROOT, 'node_modules'),
-  });
+  const http = await startHttpServer({ host, port, webDir });
   const hub = new WsHub(
     http,
     {

@@ -4,6 +4,7 @@ import { createReadStream, promises as fsp } from 'node:fs';
 import { join } from 'node:path';
 import type { AddressInfo } from 'node:net';
 import { ImuError } from '../errors.js';
+import { dependencyDir, packagePath } from '../package-info.js';
 import { mimeTypeFor, resolveStaticPath, type StaticMount } from './static-files.js';
 import { importMapHashes, securityHeaders } from './security-headers.js';
 
@@ -13,10 +14,8 @@ export interface HttpServerOptions {
   host?: string;
   /** TCP port; 0 picks a free one. Default 8080. */
   port?: number;
-  /** The page's folder (served at `/`). */
-  webDir: string;
-  /** The project's node_modules (three and uplot are served from there). */
-  nodeModulesDir: string;
+  /** The page's folder (served at `/`); default the package's web/. */
+  webDir?: string;
 }
 
 /** A listening server. */
@@ -40,20 +39,21 @@ function formatHost(host: string): string {
   return host.includes(':') && !host.startsWith('[') ? `[${host}]` : host;
 }
 
-/** The static mounts of the bridge. */
-export function bridgeMounts(webDir: string, nodeModulesDir: string): StaticMount[] {
+/** The static mounts of the bridge: the page, and three and uPlot wherever npm installed them. */
+export function bridgeMounts(webDir: string): StaticMount[] {
+  const three = dependencyDir('three');
   return [
     { prefix: '/', dir: webDir },
-    { prefix: '/vendor/three/', dir: join(nodeModulesDir, 'three', 'build') },
-    { prefix: '/vendor/three/addons/', dir: join(nodeModulesDir, 'three', 'examples', 'jsm') },
-    { prefix: '/vendor/uplot/', dir: join(nodeModulesDir, 'uplot', 'dist') },
+    { prefix: '/vendor/three/', dir: join(three, 'build') },
+    { prefix: '/vendor/three/addons/', dir: join(three, 'examples', 'jsm') },
+    { prefix: '/vendor/uplot/', dir: join(dependencyDir('uplot'), 'dist') },
   ];
 }
 
 /** Starts listening; resolves once bound. Throws `IMU_ERR_BAD_OPTION` when the port is taken or invalid. */
 export async function startHttpServer(opts: HttpServerOptions): Promise<HttpServerHandle> {
   const host = opts.host ?? '127.0.0.1';
-  const mounts = bridgeMounts(opts.webDir, opts.nodeModulesDir);
+  const mounts = bridgeMounts(opts.webDir ?? packagePath('web'));
   const handle: HttpServerHandle = {
     server: createServer(),
     host,
