@@ -3,7 +3,7 @@ import { randomBytes } from 'node:crypto';
 import { SerialPort } from 'serialport';
 import { SerialSource } from '../../server/src/sources/serial-source.js';
 import type { SourceStatus } from '../../server/src/sources/byte-source.js';
-import type { RawPortInfo } from '../../server/src/sources/port-finder.js';
+import type { RawPortInfo } from '../../server/src/sources/port-info.js';
 import { openPtyPair } from '../helpers/pty.js';
 import { ImuError } from '../../server/src/errors.js';
 import { mkdirSync, mkdtempSync, realpathSync, rmSync, symlinkSync, writeFileSync } from 'node:fs';

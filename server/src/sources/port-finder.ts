@@ -7,30 +7,12 @@
  */
 import { SerialPort } from 'serialport';
 import { listSysfsAcmPorts, sysfsPortInfo } from './sysfs-usb.js';
+import type { PortInfo, RawPortInfo } from './port-info.js';
 
 /** PJRC's USB vendor id (Teensy). */
 export const TEENSY_VENDOR_ID = '16c0';
 /** Product id of a Teensy running USB serial. */
 export const TEENSY_PRODUCT_ID = '0483';
-
-/** A serial port as seen on the USB bus. Ids are lower-case hex without `0x`. */
-export interface PortInfo {
-  path: string;
-  vendorId?: string;
-  productId?: string;
-  manufacturer?: string;
-  serialNumber?: string;
-  isTeensy: boolean;
-}
-
-/** What a port lister reports for one port (the shape of `SerialPort.list()` entries). */
-export interface RawPortInfo {
-  path: string;
-  vendorId?: string;
-  productId?: string;
-  manufacturer?: string;
-  serialNumber?: string;
-}
 
 /** Lists the raw ports; `SerialPort.list` unless a test injects another. */
 export type PortLister = () => Promise<RawPortInfo[]>;

@@ -7,7 +7,7 @@
  */
 import { readdirSync, readFileSync, realpathSync } from 'node:fs';
 import { basename, dirname, join } from 'node:path';
-import type { RawPortInfo } from './port-finder.js';
+import type { RawPortInfo } from './port-info.js';
 
 /** Reads one sysfs attribute file, trimmed, or undefined when absent/unreadable. */
 function readAttr(dir: string, name: string): string | undefined {
