@@ -1,5 +1,5 @@
 import { describe, it, expect } from 'vitest';
-import { mkdtempSync, readFileSync } from 'node:fs';
+import { mkdtempSync, readFileSync, writeFileSync } from 'node:fs';
 import { tmpdir } from 'node:os';
 import { join } from 'node:path';
 import { runCli, EXIT_OK, EXIT_RUNTIME, EXIT_USAGE } from '../../server/src/cli/main.js';
@@ -37,24 +37,55 @@ describe('fuse / eval / synth', () => {
     expect(Math.abs(sa.total_deg - sb.total_deg)).toBeLessThan(0.2);
   });
 
-  it('eval prints JSON per trial with the mean, via the CSV and via a dump, and scores prediction', async () => {
-    const run = async (extra: string[]): Promise<{ trials: Array<{ score: { total_deg: number }; prediction?: { removed_deg: number; predicted: { total_deg: number } } }>; mean: { total_deg: number } }> => {
+  it('eval prints JSON per trial with the mean, as the device sends it and from the CSV values, and scores prediction', async () => {
+    const run = async (extra: string[]): Promise<{ feed: string; trials: Array<{ score: { total_deg: number }; prediction?: { removed_deg: number; predicted: { total_deg: number } } }>; mean: { total_deg: number } }> => {
       const io = bufferIo();
       expect(await runCli(['eval', TRIAL, '--json', ...extra], io)).toBe(EXIT_OK);
       return JSON.parse(io.stdout);
     };
-    const csv = await run(['--predict', '50']);
-    const viaDump = await run(['--via-dump']);
-    expect(csv.trials).toHaveLength(1);
-    expect(csv.mean.total_deg).toBe(csv.trials[0].score.total_deg);
-    expect(Math.abs(csv.mean.total_deg - viaDump.mean.total_deg)).toBeLessThan(0.2);
-    const p = csv.trials[0].prediction!;
+    const device = await run(['--predict', '50']);
+    const csv = await run(['--csv']);
+    expect(device.feed).toBe('device');
+    expect(csv.feed).toBe('csv');
+    expect(device.trials).toHaveLength(1);
+    expect(device.mean.total_deg).toBe(device.trials[0].score.total_deg);
+    expect(device.mean.total_deg).not.toBe(csv.mean.total_deg);
+    expect(Math.abs(csv.mean.total_deg - device.mean.total_deg)).toBeLessThan(0.2);
+    const p = device.trials[0].prediction!;
     expect(Number.isFinite(p.predicted.total_deg)).toBe(true);
     expect(p.removed_deg).toBeGreaterThan(0);
     const table = bufferIo();
     expect(await runCli(['eval', TRIAL, '--filter', 'madgwick', '--no-mag'], table)).toBe(EXIT_OK);
-    expect(table.stdout).toMatch(/madgwick \(6D\)\ntrial\s+total°\s+heading°\s+incl°\s+n\n02_undisturbed_slow_rotation_B\s+\d+\.\d{3}/);
+    expect(table.stdout).toMatch(/madgwick \(6D\), as the device sends it\ntrial\s+total°\s+heading°\s+incl°\s+n\n02_undisturbed_slow_rotation_B\s+\d+\.\d{3}/);
     expect(table.stdout).toMatch(/\nmean\s+\d+\.\d{3}/);
+  });
+
+  it('eval --baseline prints each trial beside the baseline and flags the trials scored worse', async () => {
+    const ours = bufferIo();
+    expect(await runCli(['eval', TRIAL, '--json'], ours)).toBe(EXIT_OK);
+    const total = (JSON.parse(ours.stdout) as { trials: Array<{ score: { total_deg: number } }> }).trials[0].score.total_deg;
+    const name = '02_undisturbed_slow_rotation_B';
+    const file = join(dir, 'baseline.json');
+    const write = (t: number): void => writeFileSync(file, JSON.stringify({ source: 'test', '9D': { [name]: { total: t, heading: 1, inclination: 0.5 } }, '6d': {} }));
+    write(total - 0.5);
+    const worse = bufferIo();
+    expect(await runCli(['eval', TRIAL, '--baseline', file], worse)).toBe(EXIT_OK);
+    expect(worse.stdout).toMatch(new RegExp(`${name}\\s+${total.toFixed(3)}.*\\s${(total - 0.5).toFixed(3)}\\s+1\\.000\\s+0\\.500\\s+\\+0\\.500\\s+WORSE`));
+    expect(worse.stdout).toContain(`1 of 1 trials worse than the baseline (largest +0.500°): ${name}`);
+    write(total + 0.25);
+    const better = bufferIo();
+    expect(await runCli(['eval', TRIAL, '--baseline', file, '--json'], better)).toBe(EXIT_OK);
+    const j = JSON.parse(better.stdout) as { baseline: { source: string }; trials: Array<{ worse: boolean; delta_total_deg: number }> };
+    expect(j.baseline.source).toBe('test');
+    expect(j.trials[0].worse).toBe(false);
+    expect(j.trials[0].delta_total_deg).toBeCloseTo(-0.25, 9);
+    const sixD = bufferIo();
+    expect(await runCli(['eval', TRIAL, '--no-mag', '--baseline', file], sixD)).toBe(EXIT_OK);
+    expect(sixD.stdout).toContain('no trial worse than the baseline (1 not in the baseline)');
+    writeFileSync(file, '{"9d": {"x": {"total": 1}}}');
+    const bad = bufferIo();
+    expect(await runCli(['eval', TRIAL, '--baseline', file], bad)).toBe(EXIT_RUNTIME);
+    expect(bad.stderr).toMatch(/IMU_ERR_FILE.*needs finite total, heading and inclination/);
   });
 
   it('exit codes: usage errors 2, runtime errors 1 with the code', async () => {

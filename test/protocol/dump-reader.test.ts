@@ -22,7 +22,7 @@ describe('readDumpSamples on the canned fixtures', () => {
       expect(createHash('sha256').update(buf).digest('hex')).toBe(e.sha256);
       const { samples, info, counters } = readDumpSamples(buf);
       expect(samples.length).toBe(e.expect.samples);
-      expect(info).toMatchObject({ kind: 'info', gyroFsDps: 2000, accelFsG: 4, rateHz: 286 });
+      expect(info).toMatchObject({ kind: 'info', gyroFsDps: 2000, accelFsG: 16, rateHz: 286 });
       expect(counters.frames - counters.samples).toBe(e.expect.infos);
       expect(counters.lost).toBe(e.expect.lost);
       expect(counters.resets).toBe(e.expect.resets);

@@ -1,102 +1,108 @@
-/** `imu-bridge eval`: the dataset metric (RMSE total / heading / inclination) per trial and the mean. */
+/** `imu-bridge eval`: the dataset metric (RMSE total / heading / inclination) per trial and the mean, optionally beside a baseline. */
 import type { Command } from 'commander';
 import { SingleBar, Presets } from 'cli-progress';
 import { DEFAULT_FILTER_NAME, listFilters } from '../fusion/filter-registry.js';
-import { readTrial } from '../dataset/trial-reader.js';
-import { synthDump } from '../dataset/synth-dump.js';
-import { meanScore, scoreTrial, type ErrorScore } from '../dataset/broad-metric.js';
-import { runFilter, runOffline, seriesFromDump, seriesFromTrial } from './sample-series.js';
-import { scorePrediction, type PredictionScore } from './prediction-score.js';
+import type { ErrorScore } from '../dataset/broad-metric.js';
+import type { PredictionScore } from './prediction-score.js';
+import { evaluateTrials, readBaseline, type BaselineScore, type TrialResult } from './trial-evaluation.js';
 import { checkFilterName, warnIgnoredFilter } from './fuse-command.js';
 import { numberOption, UsageError, type CliIo } from './cli-io.js';
 
-/** One evaluated trial. */
-export interface TrialResult {
-  trial: string;
-  score: ErrorScore;
-  prediction?: PredictionScore;
+/** A trial beside its baseline score: `delta` = ours − baseline (total, degrees); `worse` when > 0. */
+export interface BaselineComparison {
+  baseline: BaselineScore | null;
+  delta_total_deg: number | null;
+  worse: boolean;
 }
 
-/** Options of {@link evaluateTrials}. */
-export interface EvalOptions {
-  filter: string;
-  useMag: boolean;
-  /** Score prediction at this horizon, ms. */
-  predictMs?: number;
-  /** Feed the filter through synthDump → decoder instead of the CSV values. */
-  viaDump?: boolean;
-  /** Score the offline smoother instead of `filter` (no prediction). */
-  offline?: boolean;
+/** Compares each trial with the baseline scores (`null` where the baseline lacks the trial). */
+export function compareWithBaseline(trials: TrialResult[], scores: Map<string, BaselineScore>): BaselineComparison[] {
+  return trials.map((t) => {
+    const b = scores.get(t.trial) ?? null;
+    const delta = b === null ? null : t.score.total_deg - b.total;
+    return { baseline: b, delta_total_deg: delta, worse: delta !== null && delta > 0 };
+  });
 }
 
-/** Evaluates each trial file; `onProgress(done, total)` per trial. */
-export function evaluateTrials(paths: string[], o: EvalOptions, onProgress?: (done: number) => void): { trials: TrialResult[]; mean: ErrorScore } {
-  const trials: TrialResult[] = [];
-  for (const path of paths) {
-    const trial = readTrial(path);
-    const series = o.viaDump ? seriesFromDump(synthDump(trial)) : seriesFromTrial(trial);
-    if (series.n !== trial.length) throw new UsageError(`${path}: the dump decoded to ${series.n} samples, the trial has ${trial.length}`);
-    if (o.offline === true) {
-      trials.push({ trial: trial.name, score: scoreTrial(runOffline(series, o.useMag), trial, { sixD: !o.useMag }) });
-      onProgress?.(trials.length);
-      continue;
-    }
-    const run = runFilter(series, { filter: o.filter, useMag: o.useMag });
-    const r: TrialResult = { trial: trial.name, score: scoreTrial(run.quats, trial, { sixD: !o.useMag }) };
-    if (o.predictMs !== undefined) r.prediction = scorePrediction(run, trial, o.predictMs, !o.useMag);
-    trials.push(r);
-    onProgress?.(trials.length);
-  }
-  return { trials, mean: meanScore(trials.map((t) => t.score)) };
-}
-
-/** A plain-text table of the results. */
-export function formatEvalTable(res: { trials: TrialResult[]; mean: ErrorScore }, predict: boolean): string {
+/** A plain-text table of the results (with baseline columns and a `worse` flag when `cmp` is given). */
+export function formatEvalTable(res: { trials: TrialResult[]; mean: ErrorScore }, predict: boolean, cmp?: BaselineComparison[]): string {
   const head = ['trial', 'total°', 'heading°', 'incl°', 'n'];
   if (predict) head.push('pred total°', 'no-pred total°', 'removed°');
-  const row = (name: string, s: ErrorScore, p?: PredictionScore): string[] => {
-    const r = [name, s.total_deg.toFixed(3), s.heading_deg.toFixed(3), s.inclination_deg.toFixed(3), String(s.n)];
-    if (predict && p) r.push(p.predicted.total_deg.toFixed(3), p.unpredicted.total_deg.toFixed(3), p.removed_deg.toFixed(3));
+  if (cmp) head.push('base total°', 'base head°', 'base incl°', 'Δtotal°', '');
+  const f3 = (x: number): string => x.toFixed(3);
+  const row = (name: string, s: ErrorScore, p?: PredictionScore, c?: BaselineComparison): string[] => {
+    const r = [name, f3(s.total_deg), f3(s.heading_deg), f3(s.inclination_deg), String(s.n)];
+    if (predict && p) r.push(f3(p.predicted.total_deg), f3(p.unpredicted.total_deg), f3(p.removed_deg));
+    if (c) {
+      const b = c.baseline;
+      r.push(b ? f3(b.total) : '-', b ? f3(b.heading) : '-', b ? f3(b.inclination) : '-', c.delta_total_deg === null ? '-' : `${c.delta_total_deg > 0 ? '+' : ''}${f3(c.delta_total_deg)}`, c.worse ? 'WORSE' : '');
+    }
     return r;
   };
-  const rows = res.trials.map((t) => row(t.trial, t.score, t.prediction));
+  const rows = res.trials.map((t, i) => row(t.trial, t.score, t.prediction, cmp?.[i]));
   const mean = row('mean', res.mean);
   if (predict) {
     const ps = res.trials.map((t) => t.prediction!);
-    const avg = (f: (p: PredictionScore) => number): string => (ps.reduce((a, p) => a + f(p), 0) / ps.length).toFixed(3);
+    const avg = (f: (p: PredictionScore) => number): string => f3(ps.reduce((a, p) => a + f(p), 0) / ps.length);
     mean.push(avg((p) => p.predicted.total_deg), avg((p) => p.unpredicted.total_deg), avg((p) => p.removed_deg));
+  }
+  if (cmp) {
+    const have = cmp.filter((c) => c.baseline !== null);
+    const avg = (f: (b: BaselineScore) => number): string => (have.length === cmp.length ? f3(have.reduce((a, c) => a + f(c.baseline!), 0) / have.length) : '-');
+    const d = have.length === cmp.length ? res.mean.total_deg - have.reduce((a, c) => a + c.baseline!.total, 0) / have.length : null;
+    mean.push(avg((b) => b.total), avg((b) => b.heading), avg((b) => b.inclination), d === null ? '-' : `${d > 0 ? '+' : ''}${f3(d)}`, d !== null && d > 0 ? 'WORSE' : '');
   }
   const all = [head, ...rows, mean];
   const w = head.map((_, i) => Math.max(...all.map((r) => (r[i] ?? '').length)));
-  return all.map((r) => r.map((c, i) => (i === 0 ? c.padEnd(w[i]) : c.padStart(w[i]))).join('  ')).join('\n');
+  const lines = all.map((r) => r.map((c, i) => (i === 0 ? c.padEnd(w[i]) : c.padStart(w[i]))).join('  ').trimEnd());
+  if (cmp) {
+    const worse = cmp.map((c, i) => ({ c, t: res.trials[i].trial })).filter((x) => x.c.worse);
+    const missing = cmp.filter((c) => c.baseline === null).length;
+    lines.push(
+      worse.length === 0
+        ? `no trial worse than the baseline${missing > 0 ? ` (${missing} not in the baseline)` : ''}`
+        : `${worse.length} of ${cmp.length} trials worse than the baseline (largest +${f3(Math.max(...worse.map((x) => x.c.delta_total_deg!)))}°): ${worse.map((x) => x.t).join(', ')}`,
+    );
+  }
+  return lines.join('\n');
 }
 
 /** Adds `eval` to `program`. */
 export function registerEvalCommand(program: Command, io: CliIo): void {
   program
     .command('eval')
-    .description('score a filter on dataset trials (RMSE of total, heading and inclination error, degrees)')
+    .description('score a filter on dataset trials fed as the device sends them (RMSE of total, heading and inclination error, degrees)')
     .argument('<trials...>', 'trial CSVs (.csv/.csv.gz)')
     .option('--filter <name>', `filter (${listFilters().map((f) => f.name).join(', ')})`, DEFAULT_FILTER_NAME)
     .option('--no-mag', 'do not use the magnetometer (6D: a constant heading offset is removed before scoring)')
     .option('--predict <ms>', 'also score prediction this far ahead (0..500 ms) against the reference that much later')
-    .option('--via-dump', 'feed the filter through a synthesised raw dump and the live decoder')
+    .option('--csv', "feed the CSV values directly instead of the device's dump through the live decoder")
+    .option('--baseline <file>', 'print each trial beside these scores (JSON {"9d": {trial: {total, heading, inclination}}, "6d": ...}, degrees) and flag the trials scored worse')
     .option('--offline', 'score the offline forward/backward smoother (VQF-based) instead of --filter')
     .option('--json', 'print JSON instead of a table')
-    .action((paths: string[], o: { filter: string; mag: boolean; predict?: string; viaDump?: boolean; offline?: boolean; json?: boolean }, cmd: Command) => {
+    .action((paths: string[], o: { filter: string; mag: boolean; predict?: string; csv?: boolean; baseline?: string; offline?: boolean; json?: boolean }, cmd: Command) => {
       checkFilterName(o.filter);
       warnIgnoredFilter(cmd, o.offline === true, io);
       const predictMs = o.predict === undefined ? undefined : numberOption('predict', o.predict, 0, 500);
       if (o.offline === true && predictMs !== undefined) throw new UsageError('--predict scores a causal filter; it cannot be combined with --offline');
+      const baseline = o.baseline === undefined ? null : readBaseline(o.baseline);
       const bar = io.isTTY && o.json !== true ? new SingleBar({ format: 'eval {bar} {value}/{total} trials', stream: process.stderr }, Presets.shades_classic) : null;
       bar?.start(paths.length, 0);
       let res: ReturnType<typeof evaluateTrials>;
+      const feed = o.csv === true ? 'csv' : 'device';
       try {
-        res = evaluateTrials(paths, { filter: o.filter, useMag: o.mag, predictMs, viaDump: o.viaDump === true, offline: o.offline === true }, (d) => bar?.update(d));
+        res = evaluateTrials(paths, { filter: o.filter, useMag: o.mag, predictMs, feed, offline: o.offline === true }, (d) => bar?.update(d));
       } finally {
         bar?.stop();
       }
-      if (o.json === true) io.out(JSON.stringify({ filter: o.filter, useMag: o.mag, ...res }, null, 2));
-      else io.out(`${o.offline === true ? 'offline smoother' : o.filter}${o.mag ? '' : ' (6D)'}${o.viaDump ? ', via dump' : ''}\n${formatEvalTable(res, predictMs !== undefined)}`);
+      const cmp = baseline === null ? undefined : compareWithBaseline(res.trials, baseline.modes[o.mag ? '9d' : '6d']);
+      if (o.json === true) {
+        const trials = res.trials.map((t, i) => (cmp ? { ...t, ...cmp[i] } : t));
+        io.out(JSON.stringify({ filter: o.filter, useMag: o.mag, feed, ...(baseline ? { baseline: { file: o.baseline, source: baseline.source } } : {}), trials, mean: res.mean }, null, 2));
+        return;
+      }
+      const what = `${o.offline === true ? 'offline smoother' : o.filter}${o.mag ? '' : ' (6D)'}, ${feed === 'csv' ? 'CSV values' : 'as the device sends it'}`;
+      const base = baseline === null ? '' : `, beside ${o.baseline}${baseline.source ? ` (${baseline.source})` : ''}`;
+      io.out(`${what}${base}\n${formatEvalTable(res, predictMs !== undefined, cmp)}`);
     });
 }

@@ -27,7 +27,7 @@ export interface SynthDumpOptions {
   rateHz?: number;
   /** Gyro full scale, °/s (250, 500, 1000, 2000); default 2000 as the firmware. */
   gyroFsDps?: number;
-  /** Accel full scale, g (2, 4, 8, 16); default 4 as the firmware. */
+  /** Accel full scale, g (2, 4, 8, 16); default 16 as the firmware (docs/protocol.md, "Default configuration"). */
   accelFsG?: number;
   /** AK8963 sensitivity adjustment (u8 each); default [128, 128, 128] (factor 1). */
   asa?: [number, number, number];
@@ -36,7 +36,7 @@ export interface SynthDumpOptions {
 /** Defaults of {@link SynthDumpOptions} (rateHz: from the trial). */
 export const DEFAULT_SYNTH_DUMP_OPTIONS = Object.freeze({
   gyroFsDps: 2000,
-  accelFsG: 4,
+  accelFsG: 16,
   asa: Object.freeze([128, 128, 128]) as readonly number[],
 });
 

@@ -1,0 +1,109 @@
+/**
+ * Scoring of a filter on dataset trials, shared by `imu-bridge eval` and the accuracy regression
+ * test so that the figure in the docs is the figure the test protects. By default a trial is fed
+ * as the device would send it: synthesised into the dump our firmware sends at its default ranges
+ * (quantised, clipped where the motion exceeds them, magnetometer at its own rate) and read back
+ * through the live decoder and unit converter. The CSV path feeds the recorded values directly.
+ */
+import { readFileSync } from 'node:fs';
+import { ImuError } from '../errors.js';
+import { readTrial, type Trial } from '../dataset/trial-reader.js';
+import { synthDump } from '../dataset/synth-dump.js';
+import { meanScore, scoreTrial, type ErrorScore } from '../dataset/broad-metric.js';
+import { runFilter, runOffline, seriesFromDump, seriesFromTrial, type SampleSeries } from './sample-series.js';
+import { scorePrediction, type PredictionScore } from './prediction-score.js';
+
+/** How a trial reaches the filter. */
+export type TrialFeed = 'device' | 'csv';
+
+/** One evaluated trial. */
+export interface TrialResult {
+  trial: string;
+  score: ErrorScore;
+  prediction?: PredictionScore;
+}
+
+/** Options of {@link evaluateTrial}. */
+export interface EvalOptions {
+  /** Filter (registry name). */
+  filter: string;
+  /** Feed the magnetometer (9D); false scores 6D. */
+  useMag: boolean;
+  /** 'device' (default): through the firmware's dump and the live decoder; 'csv': the recorded values. */
+  feed?: TrialFeed;
+  /** Score prediction at this horizon, ms. */
+  predictMs?: number;
+  /** Score the offline smoother instead of `filter` (no prediction). */
+  offline?: boolean;
+}
+
+/** The trial as the filter gets it under `feed`; throws when the dump does not decode to one sample per row. */
+export function trialSeries(trial: Trial, feed: TrialFeed = 'device'): SampleSeries {
+  const series = feed === 'csv' ? seriesFromTrial(trial) : seriesFromDump(synthDump(trial));
+  if (series.n !== trial.length) throw new ImuError('IMU_ERR_BAD_TRIAL', `${trial.name}: the dump decoded to ${series.n} samples, the trial has ${trial.length}`, { trial: trial.name });
+  return series;
+}
+
+/** Scores one trial (RMSE total/heading/inclination, degrees); `series` if already made by {@link trialSeries} for `o.feed`. */
+export function evaluateTrial(trial: Trial, o: EvalOptions, series: SampleSeries = trialSeries(trial, o.feed)): TrialResult {
+  const sixD = !o.useMag;
+  if (o.offline === true) return { trial: trial.name, score: scoreTrial(runOffline(series, o.useMag), trial, { sixD }) };
+  const run = runFilter(series, { filter: o.filter, useMag: o.useMag });
+  const r: TrialResult = { trial: trial.name, score: scoreTrial(run.quats, trial, { sixD }) };
+  if (o.predictMs !== undefined) r.prediction = scorePrediction(run, trial, o.predictMs, sixD);
+  return r;
+}
+
+/** Evaluates each trial file; `onProgress(done)` per trial. */
+export function evaluateTrials(paths: string[], o: EvalOptions, onProgress?: (done: number) => void): { trials: TrialResult[]; mean: ErrorScore } {
+  const trials: TrialResult[] = [];
+  for (const path of paths) {
+    trials.push(evaluateTrial(readTrial(path), o));
+    onProgress?.(trials.length);
+  }
+  return { trials, mean: meanScore(trials.map((t) => t.score)) };
+}
+
+/** A baseline's score of one trial, degrees. */
+export interface BaselineScore {
+  total: number;
+  heading: number;
+  inclination: number;
+}
+
+/** Baseline scores per mode and trial: `{"9d": {trial: {total, heading, inclination}}, "6d": {...}}` (keys case-insensitive). */
+export interface Baseline {
+  /** Free text from the file's `source`, '' if none. */
+  source: string;
+  modes: { '9d': Map<string, BaselineScore>; '6d': Map<string, BaselineScore> };
+}
+
+/** Reads a baseline file; `IMU_ERR_FILE` when unreadable or not in the format. */
+export function readBaseline(path: string): Baseline {
+  let json: unknown;
+  try {
+    json = JSON.parse(readFileSync(path, 'utf8'));
+  } catch (err) {
+    throw new ImuError('IMU_ERR_FILE', `cannot read baseline '${path}': ${(err as Error).message}`, { path });
+  }
+  const bad = (why: string): ImuError => new ImuError('IMU_ERR_FILE', `baseline '${path}': ${why}`, { path });
+  if (json === null || typeof json !== 'object' || Array.isArray(json)) throw bad('expected an object {"9d": {...}, "6d": {...}}');
+  const out: Baseline = { source: '', modes: { '9d': new Map(), '6d': new Map() } };
+  for (const [key, value] of Object.entries(json)) {
+    const mode = key.toLowerCase();
+    if (mode === 'source') {
+      out.source = String(value);
+      continue;
+    }
+    if (mode !== '9d' && mode !== '6d') continue;
+    if (value === null || typeof value !== 'object') throw bad(`"${key}" must map trial names to scores`);
+    for (const [trial, s] of Object.entries(value as Record<string, unknown>)) {
+      const r = s as Record<string, unknown> | null;
+      const ok = r !== null && typeof r === 'object' && ['total', 'heading', 'inclination'].every((f) => typeof r[f] === 'number' && Number.isFinite(r[f]));
+      if (!ok) throw bad(`"${key}".${trial} needs finite total, heading and inclination (degrees)`);
+      out.modes[mode].set(trial, { total: r.total as number, heading: r.heading as number, inclination: r.inclination as number });
+    }
+  }
+  if (out.modes['9d'].size === 0 && out.modes['6d'].size === 0) throw bad('no "9d" or "6d" scores');
+  return out;
+}
