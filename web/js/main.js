@@ -17,6 +17,7 @@ import { SensorPlots } from './plots.js';
 import { Controls } from './controls.js';
 import { CompareView } from './compare-view.js';
 import { FlatlandView } from './flatland-view.js';
+import { CoursePanel } from './course-panel.js';
 
 const HEAD_POS = new THREE.Vector3(0, 1.05, 0);
 /** Start camera: far enough back that all four compass letters stay clear of the overlays. */
@@ -40,6 +41,7 @@ const TEXT_PERIOD_MS = 100;
 /** @type {Controls} */ let controls;
 /** @type {CompareView} */ let compareView;
 /** @type {FlatlandView} */ let flatland;
+/** @type {CoursePanel} */ let coursePanel;
 /** @type {HTMLElement} */ let host;
 
 /** 'head' | 'compare' | 'flatland' */
@@ -148,6 +150,7 @@ function init() {
 
   socket = new BridgeSocket(bridgeUrl(), { onMessage, onState });
   controls = new Controls(socket, log);
+  coursePanel = new CoursePanel(socket, log);
 
   document.getElementById('btn-recenter')?.addEventListener('click', recenter);
   document.getElementById('btn-reset-view')?.addEventListener('click', resetView);
@@ -257,6 +260,7 @@ function onMessage(msg) {
       hook.status = msg;
       statusBar.update(msg);
       controls.setStatus(msg);
+      coursePanel.setStatus(msg);
       break;
     case 'hello':
       hook.hello = msg;
