@@ -27,15 +27,27 @@ export function normalizeUsbId(id: string | undefined): string | undefined {
   return /^[0-9a-f]{1,4}$/.test(hex) ? hex.padStart(4, '0') : undefined;
 }
 
-/** Converts one raw entry: ids normalised, empty strings dropped, Teensy recognised. */
+/** VID, PID and serial number of a Windows USB `pnpId` (`USB\VID_16C0&PID_0483\12345670`), as far as it holds them. */
+export function parsePnpId(pnpId: string | undefined): { vendorId?: string; productId?: string; serialNumber?: string } {
+  const m = /^USB\\VID_([0-9A-F]{4})&PID_([0-9A-F]{4})(?:&[^\\]*)?(?:\\([^\\]+))?$/i.exec(pnpId ?? '');
+  if (m === null) return {};
+  const out: { vendorId?: string; productId?: string; serialNumber?: string } = { vendorId: m[1], productId: m[2] };
+  // Windows makes up an instance id with '&' for devices without a serial number: that is not one.
+  if (m[3] !== undefined && !m[3].includes('&')) out.serialNumber = m[3];
+  return out;
+}
+
+/** Converts one raw entry: ids normalised (from the `pnpId` when the lister gave none), empty strings dropped, Teensy recognised. */
 export function toPortInfo(raw: RawPortInfo): PortInfo {
-  const vendorId = normalizeUsbId(raw.vendorId);
-  const productId = normalizeUsbId(raw.productId);
+  const pnp = raw.vendorId ? {} : parsePnpId(raw.pnpId);
+  const vendorId = normalizeUsbId(raw.vendorId || pnp.vendorId);
+  const productId = normalizeUsbId(raw.productId || pnp.productId);
   const info: PortInfo = { path: raw.path, isTeensy: vendorId === TEENSY_VENDOR_ID && productId === TEENSY_PRODUCT_ID };
   if (vendorId !== undefined) info.vendorId = vendorId;
   if (productId !== undefined) info.productId = productId;
   if (raw.manufacturer) info.manufacturer = raw.manufacturer;
-  if (raw.serialNumber) info.serialNumber = raw.serialNumber;
+  const serialNumber = raw.serialNumber || parsePnpId(raw.pnpId).serialNumber;
+  if (serialNumber) info.serialNumber = serialNumber;
   return info;
 }
 
@@ -45,36 +57,47 @@ export interface SysfsRoots {
   devRoot: string;
 }
 
+/** What to check when no port shows up, per platform. */
+export function noPortsHint(platform: NodeJS.Platform): string {
+  switch (platform) {
+    case 'win32':
+      return 'is the Teensy plugged in with a data cable? It shows in Device Manager under "Ports (COM & LPT)" as "USB Serial Device (COMn)"; pass it with --port COMn';
+    case 'darwin':
+      return 'is the Teensy plugged in with a data cable? `ls /dev/cu.usbmodem*` should show it; pass it with --port';
+    default:
+      return 'is the device plugged in? without udev, pass the path with --port';
+  }
+}
+
 /**
- * Lists serial ports; never throws. Ports the lister returns without USB ids are completed from
- * sysfs, and a failing or empty lister falls back to the CDC-ACM ports sysfs shows (a failure
- * is kept in `reason`).
+ * Lists serial ports; never throws. On Linux, ports the lister returns without USB ids are
+ * completed from sysfs, and a failing or empty lister falls back to the CDC-ACM ports sysfs shows
+ * (a failure is kept in `reason`); elsewhere the lister's list is all there is.
  */
 export async function listPorts(
   lister: PortLister = SerialPort.list,
   roots: SysfsRoots = { sysRoot: '/sys', devRoot: '/dev' },
+  platform: NodeJS.Platform = process.platform,
 ): Promise<PortList> {
+  const linux = platform === 'linux';
   let raw: RawPortInfo[];
   let failure: string | undefined;
   try {
     const listed = await lister();
     raw = (Array.isArray(listed) ? listed : [])
       .filter((p) => p !== null && typeof p === 'object' && typeof p.path === 'string' && p.path !== '')
-      .map((p) => (p.vendorId ? p : { ...sysfsPortInfo(p.path, roots.sysRoot), ...definedFields(p) }));
+      .map((p) => (p.vendorId || !linux ? p : { ...sysfsPortInfo(p.path, roots.sysRoot), ...definedFields(p) }));
     // Without udev the lister may see nothing at all although the kernel has the port.
-    if (raw.length === 0) raw = listSysfsAcmPorts(roots.sysRoot, roots.devRoot);
+    if (raw.length === 0 && linux) raw = listSysfsAcmPorts(roots.sysRoot, roots.devRoot);
   } catch (err) {
     failure = `cannot list serial ports: ${(err as Error).message ?? String(err)}`;
-    raw = listSysfsAcmPorts(roots.sysRoot, roots.devRoot);
+    raw = linux ? listSysfsAcmPorts(roots.sysRoot, roots.devRoot) : [];
   }
   const list: PortList = raw.map(toPortInfo);
   if (failure !== undefined) {
     list.reason = { code: 'IMU_ERR_PORT_LIST', message: `${failure}${list.length > 0 ? ' (ports read from sysfs instead)' : ''}` };
   } else if (list.length === 0) {
-    list.reason = {
-      code: 'IMU_ERR_PORT_LIST',
-      message: 'no serial ports listed (is the device plugged in? without udev, pass the path with --port)',
-    };
+    list.reason = { code: 'IMU_ERR_PORT_LIST', message: `no serial ports listed (${noPortsHint(platform)})` };
   }
   return list;
 }
@@ -82,7 +105,7 @@ export async function listPorts(
 /** `p` without its undefined or empty fields, so they do not overwrite what sysfs found. */
 function definedFields(p: RawPortInfo): RawPortInfo {
   const out: RawPortInfo = { path: p.path };
-  for (const k of ['vendorId', 'productId', 'manufacturer', 'serialNumber'] as const) if (p[k]) out[k] = p[k];
+  for (const k of ['vendorId', 'productId', 'manufacturer', 'serialNumber', 'pnpId'] as const) if (p[k]) out[k] = p[k];
   return out;
 }
 

@@ -10,11 +10,18 @@ export interface PortInfo {
   isTeensy: boolean;
 }
 
-/** What a port lister reports for one port (the shape of `SerialPort.list()` entries). */
+/**
+ * What a port lister reports for one port (the shape of `SerialPort.list()` entries). Per platform
+ * (`@serialport/bindings-cpp`): Linux from udev (`/dev/ttyACM0`, ids lower-case); macOS from IOKit
+ * (`/dev/tty.usbmodem…`, ids `%04x`); Windows from SetupAPI (`COM3`, ids upper-case cut from the
+ * `pnpId` `USB\VID_16C0&PID_0483\<serial>`, the serial number from the registry or that `pnpId`).
+ */
 export interface RawPortInfo {
   path: string;
   vendorId?: string;
   productId?: string;
   manufacturer?: string;
   serialNumber?: string;
+  /** Windows plug-and-play id. */
+  pnpId?: string;
 }
