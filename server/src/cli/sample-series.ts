@@ -4,7 +4,7 @@ import { ImuError } from '../errors.js';
 import type { Quat } from '../math/quat.js';
 import type { Vec3 } from '../math/vec3.js';
 import { readTrial, type Trial } from '../dataset/trial-reader.js';
-import { readDumpSamples } from '../protocol/dump-reader.js';
+import { DeviceSession } from '../pipeline/device-session.js';
 import { createFilter } from '../fusion/filter-registry.js';
 import { smoothOffline } from '../fusion/offline-smoother.js';
 
@@ -37,20 +37,36 @@ export function seriesFromTrial(trial: Trial): SampleSeries {
   return s;
 }
 
-/** A raw dump decoded through the live decoder and converter. */
+const DUMP_CHUNK = 4096;
+
+/** A raw dump decoded as the live bridge decodes it (DeviceSession: stream detection, decoder, converter, device resets). */
 export function seriesFromDump(buf: Uint8Array): SampleSeries {
-  const { samples } = readDumpSamples(buf);
-  const s = alloc(samples.length);
-  samples.forEach((x, i) => {
-    s.t[i] = x.t;
-    s.dt[i] = x.dt;
-    for (let c = 0; c < 3; c++) {
-      s.gyr[3 * i + c] = x.gyr[c];
-      s.acc[3 * i + c] = x.acc[c];
-      s.mag[3 * i + c] = x.mag ? x.mag[c] : NaN;
-    }
+  // Capacity grows by doubling; a sample frame is ~30 wire bytes, so this rarely regrows.
+  let s = alloc(Math.max(16, Math.ceil(buf.length / 30)));
+  let n = 0;
+  const session = new DeviceSession({
+    sample: (x) => {
+      if (n === s.n) s = grow(s, 2 * s.n);
+      s.t[n] = x.t;
+      s.dt[n] = x.dt;
+      const k = 3 * n;
+      const m = x.mag;
+      for (let c = 0; c < 3; c++) {
+        s.gyr[k + c] = x.gyr[c];
+        s.acc[k + c] = x.acc[c];
+        s.mag[k + c] = m === null ? NaN : m[c];
+      }
+      n++;
+    },
+    info: () => undefined,
+    log: () => undefined,
+    reset: () => undefined,
+    text: () => undefined,
+    kind: () => undefined,
   });
-  return s;
+  // In reads of a serial port's size: the stream detector probes each chunk both ways until it knows.
+  for (let i = 0; i < buf.length; i += DUMP_CHUNK) session.push(buf.subarray(i, Math.min(buf.length, i + DUMP_CHUNK)));
+  return grow(s, n);
 }
 
 /** True for `.csv` / `.csv.gz` names (trials); everything else is read as a dump. */
@@ -118,6 +134,18 @@ export function heldMag(s: SampleSeries): Float64Array {
 /** The offline smoother (VQF forward/backward) over the series: 4·n quaternions. */
 export function runOffline(s: SampleSeries, useMag: boolean): Float64Array {
   return smoothOffline({ t: s.t, gyr: s.gyr, acc: s.acc, mag: heldMag(s), length: s.n }, { useMag });
+}
+
+/** A copy of the first min(n, s.n) samples of `s` in a series of length n. */
+function grow(s: SampleSeries, n: number): SampleSeries {
+  const r = alloc(n);
+  const m = Math.min(n, s.n);
+  r.t.set(s.t.subarray(0, m));
+  r.dt.set(s.dt.subarray(0, m));
+  r.gyr.set(s.gyr.subarray(0, 3 * m));
+  r.acc.set(s.acc.subarray(0, 3 * m));
+  r.mag.set(s.mag.subarray(0, 3 * m));
+  return r;
 }
 
 function alloc(n: number): SampleSeries {
