@@ -5,7 +5,7 @@ import tseslint from 'typescript-eslint';
 import globals from 'globals';
 
 export default tseslint.config(
-  { ignores: ['dist/', 'node_modules/', 'firmware/', 'recordings/', 'test-output/'] },
+  { ignores: ['dist/', 'dist.*/', 'node_modules/', 'firmware/', 'recordings/', 'test-output/'] },
   js.configs.recommended,
   ...tseslint.configs.recommended,
   {

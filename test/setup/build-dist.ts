@@ -3,7 +3,7 @@
  * `imu-bridge` binary (bin/ runs dist/) never test stale output after an edit.
  */
 import { execFileSync } from 'node:child_process';
-import { readdirSync, rmSync, statSync } from 'node:fs';
+import { existsSync, readdirSync, renameSync, rmSync, statSync } from 'node:fs';
 import { createRequire } from 'node:module';
 import { join } from 'node:path';
 
@@ -26,7 +26,16 @@ export default function setup(): void {
     // not built yet
   }
   if (built >= sources) return;
-  rmSync(join(ROOT, 'dist'), { recursive: true, force: true });
+  // Built beside and swapped in, so another test run in this work tree never sees a half-built dist/.
+  const fresh = join(ROOT, `dist.tmp-${process.pid}`);
+  const old = join(ROOT, `dist.old-${process.pid}`);
   const tsc = createRequire(import.meta.url).resolve('typescript/bin/tsc');
-  execFileSync(process.execPath, [tsc, '-p', join(ROOT, 'tsconfig.build.json')], { cwd: ROOT, stdio: 'inherit' });
+  try {
+    execFileSync(process.execPath, [tsc, '-p', join(ROOT, 'tsconfig.build.json'), '--outDir', fresh], { cwd: ROOT, stdio: 'inherit' });
+    if (existsSync(join(ROOT, 'dist'))) renameSync(join(ROOT, 'dist'), old);
+    renameSync(fresh, join(ROOT, 'dist'));
+  } finally {
+    rmSync(fresh, { recursive: true, force: true });
+    rmSync(old, { recursive: true, force: true });
+  }
 }
