@@ -1,75 +1,98 @@
 import { describe, it, expect } from 'vitest';
-import { performance } from 'node:perf_hooks';
 import { Pacer } from '../../server/src/sources/pacer.js';
+import { FakeClock } from '../helpers/fake-clock.js';
 
-const sleep = (ms: number): Promise<void> => new Promise((r) => setTimeout(r, ms));
-
-describe('Pacer', () => {
-  it('emits items on a media clock that does not drift with timer lateness', async () => {
-    const due: number[] = [];
-    const lateness: number[] = [];
-    let next = 0;
-    const t0 = performance.now();
-    const pacer = new Pacer((media) => {
+/** A pacer over items every `periodS`; records (clock ms, media s) of each step and the items emitted. */
+function itemPacer(clock: FakeClock, periodS: number, options: { tickMs?: number; maxLagS?: number; speed?: number } = {}) {
+  const steps: Array<[number, number]> = [];
+  const items: number[] = [];
+  let next = 0;
+  const pacer = new Pacer(
+    (media) => {
+      steps.push([clock.now(), media]);
       while (next <= media) {
-        due.push(next);
-        lateness.push((performance.now() - t0) / 1000 - next);
-        next += 0.001;
+        items.push(next);
+        next = Math.round((next + periodS) * 1e9) / 1e9;
       }
       return next;
-    });
+    },
+    { ...options, clock },
+  );
+  return { pacer, steps, items };
+}
+
+describe('Pacer', () => {
+  it('steps exactly when the next item is due, on a clock that does not count ticks', () => {
+    const clock = new FakeClock(1000);
+    const { pacer, steps, items } = itemPacer(clock, 0.01);
     pacer.start(0);
-    await sleep(500);
+    expect(steps.map(([t]) => t)).toEqual([1000]);
+    expect(steps[0][1]).toBeCloseTo(0, 6);
+    clock.advance(50);
+    expect(steps.map(([t]) => t)).toEqual([1000, 1010, 1020, 1030, 1040, 1050]);
+    expect(items).toEqual([0, 0.01, 0.02, 0.03, 0.04, 0.05]);
+    expect(clock.pending()).toEqual([1060]);
     pacer.stop();
-    const elapsed = (performance.now() - t0) / 1000;
-    // Everything due by now was emitted, nothing early: the count follows the clock, not the ticks.
-    expect(due.length).toBeGreaterThan(elapsed * 1000 - 30);
-    expect(due.length).toBeLessThanOrEqual(Math.floor(elapsed * 1000) + 2);
-    expect(Math.min(...lateness)).toBeGreaterThanOrEqual(-1e-3);
+    expect(clock.pending()).toEqual([]);
   });
 
-  it('freezes on pause, resumes where it was, and scales with speed', async () => {
-    const pacer = new Pacer((m) => m + 1);
+  it('coalesces items due within one tick into one step', () => {
+    const clock = new FakeClock();
+    const { pacer, steps, items } = itemPacer(clock, 0.001, { tickMs: 5 });
+    pacer.start(0);
+    clock.advance(20);
+    expect(steps.map(([t]) => t)).toEqual([0, 5, 10, 15, 20]);
+    expect(items.length).toBe(21);
+    pacer.stop();
+  });
+
+  it('freezes on pause, resumes where it was, and scales with speed', () => {
+    const clock = new FakeClock();
+    const { pacer, steps } = itemPacer(clock, 0.1);
     pacer.start(5);
+    clock.advance(250);
     pacer.pause();
-    const frozen = pacer.mediaTime();
-    await sleep(60);
-    expect(pacer.mediaTime()).toBe(frozen);
+    expect(pacer.mediaTime()).toBe(5.25);
+    expect(clock.pending()).toEqual([]);
+    clock.advance(1000);
+    expect(pacer.mediaTime()).toBe(5.25);
     expect(pacer.isPaused()).toBe(true);
     pacer.resume();
-    expect(pacer.mediaTime()).toBeCloseTo(frozen, 2);
+    expect(pacer.mediaTime()).toBe(5.25);
+    // The item due at 5.3 s of media time comes 50 ms after the resume.
+    expect(clock.pending()).toEqual([1300]);
+    pacer.setSpeed(4);
+    expect(clock.pending()).toEqual([1263]); // ceil(12.5 ms)
+    clock.advance(400);
+    expect(pacer.mediaTime()).toBeCloseTo(5.25 + 1.6, 9);
+    // After the speed change the 0.1 s items come every 25 ms of clock time (the first at ceil(12.5)).
+    expect(steps.filter(([t]) => t > 1250).map(([t]) => t)).toEqual(Array.from({ length: 16 }, (_, k) => 1263 + 25 * k));
+    expect(() => pacer.setSpeed(0.01)).toThrow(/speed/);
     pacer.stop();
-    const p2 = new Pacer((m) => m + 0.05);
-    p2.start(0);
-    p2.setSpeed(4);
-    await sleep(100);
-    const m = p2.mediaTime();
-    p2.stop();
-    expect(m).toBeGreaterThan(0.4 * 0.7);
-    expect(m).toBeLessThan(0.4 * 1.3 + 0.05);
-    expect(() => p2.setSpeed(0.01)).toThrow(/speed/);
   });
 
-  it('slips rather than floods after the event loop stalls', async () => {
-    let emitted = 0;
-    let next = 0;
-    const pacer = new Pacer(
-      (media) => {
-        while (next <= media) {
-          emitted++;
-          next += 0.001;
-        }
-        return next;
-      },
-      { maxLagS: 0.05 },
-    );
+  it('slips rather than floods after a stall: at most maxLagS of backlog at once', () => {
+    const clock = new FakeClock();
+    const { pacer, items } = itemPacer(clock, 0.001, { maxLagS: 0.05 });
     pacer.start(0);
-    const until = performance.now() + 300;
-    while (performance.now() < until) {
-      // busy: the timer cannot fire
-    }
-    await sleep(5);
+    expect(clock.pending()).toEqual([1]);
+    // The event loop is busy for 300 ms: the timer due at 1 ms fires at 300 ms.
+    clock.stall(300);
+    clock.advance(0);
+    // The step that ran late emitted items up to 51 ms of media time (0 .. 0.051), not 300.
+    expect(items.length).toBe(52);
+    expect(pacer.mediaTime()).toBeCloseTo(0.051, 9);
     pacer.stop();
-    expect(emitted).toBeLessThan(120);
+  });
+
+  it('ends by itself when the step has no more items', () => {
+    const clock = new FakeClock();
+    let calls = 0;
+    const pacer = new Pacer((m) => (++calls < 3 ? m + 0.002 : null), { clock });
+    pacer.start(0);
+    clock.advance(10);
+    expect(calls).toBe(3);
+    expect(pacer.isRunning()).toBe(false);
+    expect(clock.pending()).toEqual([]);
   });
 });

@@ -5,6 +5,7 @@ import { SerialSource } from '../../server/src/sources/serial-source.js';
 import type { SourceStatus } from '../../server/src/sources/byte-source.js';
 import type { RawPortInfo } from '../../server/src/sources/port-info.js';
 import { openPtyPair } from '../helpers/pty.js';
+import { FakeClock, settle } from '../helpers/fake-clock.js';
 import { ImuError } from '../../server/src/errors.js';
 import { mkdirSync, mkdtempSync, realpathSync, rmSync, symlinkSync, writeFileSync } from 'node:fs';
 import { tmpdir } from 'node:os';
@@ -40,6 +41,15 @@ function waitStatus(s: SerialSource, pred: (st: SourceStatus) => boolean, timeou
     };
     s.on('status', on);
   });
+}
+
+/** Resolves once `pred` holds (checked every event-loop turn): real I/O finishing while the fake clock stands still. */
+async function until(pred: () => boolean, timeoutMs = 3000): Promise<void> {
+  const end = Date.now() + timeoutMs;
+  while (!pred()) {
+    if (Date.now() > end) throw new Error('condition not reached');
+    await settle();
+  }
 }
 
 /** Opens the "device" end of a pty pair. */
@@ -135,39 +145,58 @@ describe('SerialSource on a socat pseudo-terminal', () => {
     expect(seen.filter((st) => st.error?.code === 'IMU_ERR_PORT_CLOSED' && st.state === 'waiting').length).toBe(1);
   });
 
-  it('reports a silent port with IMU_ERR_PORT_SILENT and reopens it', async () => {
+  it('reports a silent port with IMU_ERR_PORT_SILENT after exactly silenceTimeoutMs and reopens it after the backoff', async () => {
     const pair = await openPtyPair();
-    const src = track(new SerialSource({ path: pair.a, silenceTimeoutMs: 200, reconnect: { initialMs: 20, maxMs: 100 } }));
+    const clock = new FakeClock();
+    const src = track(new SerialSource({ path: pair.a, silenceTimeoutMs: 200, presenceCheckMs: 0, reconnect: { initialMs: 20, maxMs: 100 }, clock }));
     src.start();
     await waitStatus(src, (st) => st.state === 'open');
+    expect(clock.pending()).toEqual([200]);
     const dev = await openDevice(pair.b);
-    // Bytes keep the watchdog quiet…
-    for (let i = 0; i < 4; i++) {
-      dev.write(Buffer.from([i]));
-      await new Promise((r) => setTimeout(r, 100));
-    }
+    // A byte at 150 ms keeps the watchdog quiet: it re-arms for the rest, due 200 ms after that byte.
+    clock.advance(150);
+    const got = collect(src, 1);
+    dev.write(Buffer.from([1]));
+    await got;
+    clock.advance(50);
     expect(src.status().state).toBe('open');
-    // …silence trips it.
-    const t0 = performance.now();
-    const silent = await waitStatus(src, (st) => st.error?.code === 'IMU_ERR_PORT_SILENT');
-    expect(performance.now() - t0).toBeGreaterThanOrEqual(80);
+    expect(clock.pending()).toEqual([350]);
+    // …silence trips it at 350 ms, and the reopen is scheduled one initial backoff later.
+    clock.advance(149);
+    expect(src.status().state).toBe('open');
+    const silentSeen = waitStatus(src, (st) => st.error?.code === 'IMU_ERR_PORT_SILENT');
+    clock.advance(1);
+    const silent = await silentSeen;
     expect(silent.state).toBe('waiting');
     expect(silent.error?.message).toContain('200 ms');
-    const back = await waitStatus(src, (st) => st.state === 'open');
-    // Still silent after the reopen, the watchdog may have fired again before this test looked.
-    expect(back.reconnects).toBeGreaterThanOrEqual(1);
+    await until(() => clock.pending().length > 0);
+    expect(clock.pending()).toEqual([370]);
+    const reopened = waitStatus(src, (st) => st.state === 'open');
+    clock.advance(20);
+    expect((await reopened).reconnects).toBe(1);
+    expect(clock.pending()).toEqual([570]);
   });
 
-  it('waits for a port that does not exist, with a clear message and no throw', async () => {
+  it('waits for a port that does not exist, with a clear message, no throw and exponential backoff', async () => {
     const path = `/tmp/imu-no-such-port-${process.pid}`;
-    const src = track(new SerialSource({ path, reconnect: { initialMs: 20, maxMs: 50 } }));
+    const clock = new FakeClock();
+    const src = track(new SerialSource({ path, reconnect: { initialMs: 20, maxMs: 50 }, clock }));
     expect(() => src.start()).not.toThrow();
     const st = await waitStatus(src, (s) => s.state === 'waiting');
     expect(st.error?.code).toBe('IMU_ERR_PORT_OPEN');
     expect(st.error?.message).toContain(path);
     expect(st.error?.message).toMatch(/no such file/i);
+    // Attempts at 0, 20, 60, 110, 160 ms: the delay doubles from 20 ms up to 50 ms.
+    const attempts: number[] = [];
+    for (let i = 0; i < 4; i++) {
+      await until(() => clock.pending().length > 0);
+      attempts.push(clock.pending()[0]);
+      clock.next();
+    }
+    expect(attempts).toEqual([20, 60, 110, 160]);
     await src.stop();
     expect(src.status().state).toBe('closed');
+    expect(clock.pending()).toEqual([]);
     await src.stop();
   });
 

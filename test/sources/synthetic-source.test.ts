@@ -9,6 +9,7 @@ import { quatAngleBetween, quatIntegrateGyro, quatRotateInverse, type Quat } fro
 import { vec3Norm, type Vec3 } from '../../server/src/math/vec3.js';
 import type { ImuSample } from '../../server/src/sample.js';
 import { ImuError } from '../../server/src/errors.js';
+import { FakeClock } from '../helpers/fake-clock.js';
 
 /** Decodes wire bytes with the real decoder and unit converter. */
 function decode(bytes: Uint8Array): { frames: DeviceFrame[]; samples: ImuSample[]; decoder: FrameDecoderCore } {
@@ -99,13 +100,14 @@ describe('SyntheticSource', () => {
 
   it('answers SET_RATE, STOP and bad SET_RANGES like the firmware', async () => {
     const run = async (commands: Buffer[], ms: number): Promise<DeviceFrame[]> => {
-      const src = new SyntheticSource();
+      const clock = new FakeClock();
+      const src = new SyntheticSource({ clock });
       const chunks: Buffer[] = [];
       src.on('data', (c: Buffer) => chunks.push(c));
       expect(src.write(commands[0])).toBe(false); // not started
       src.start();
       for (const c of commands) expect(src.write(c)).toBe(true);
-      await new Promise((r) => setTimeout(r, ms));
+      clock.advance(ms);
       await src.stop();
       return decode(Buffer.concat(chunks)).frames;
     };
@@ -131,22 +133,26 @@ describe('SyntheticSource', () => {
     expect(last.status & STATUS_STREAMING).toBe(0);
   });
 
-  it('streams in real time through the pacer', async () => {
-    const src = new SyntheticSource({ rateHz: 500 });
+  it('streams in real time through the pacer: one sample per period of the clock', async () => {
+    const clock = new FakeClock();
+    const src = new SyntheticSource({ rateHz: 500, clock });
     const chunks: Buffer[] = [];
-    src.on('data', (c: Buffer) => chunks.push(c));
+    const times: number[] = [];
+    src.on('data', (c: Buffer) => {
+      chunks.push(c);
+      times.push(clock.now());
+    });
     src.start();
     expect(src.status().state).toBe('open');
-    await new Promise((r) => setTimeout(r, 400));
+    clock.advance(400);
     await src.stop();
     expect(src.status().state).toBe('closed');
+    expect(clock.pending()).toEqual([]);
     const { frames, samples } = decode(Buffer.concat(chunks));
     expect(frames[0].kind).toBe('info');
-    // 400 ms at 500 Hz ≈ 200 samples; the pacer never runs ahead of the clock, and a stall of a
-    // loaded machine beyond its catch-up window (250 ms) costs samples, hence the loose lower bound.
-    expect(samples.length).toBeGreaterThan(200 * 0.4);
-    expect(samples.length).toBeLessThan(200 * 1.3);
-    expect(chunks.length).toBeGreaterThan(40);
+    // 0..400 ms at 500 Hz: 201 samples, each in its own 2 ms step.
+    expect(samples.length).toBe(201);
+    expect(times).toEqual(Array.from({ length: 201 }, (_, i) => 2 * i));
   });
 
   it('rejects bad options naming the option', () => {

@@ -1,12 +1,12 @@
 /**
  * A drift-free real-time scheduler for sources that emit timestamped items (replayed frames,
- * synthetic samples). It keeps a media clock derived from `performance.now()` — never from counting
+ * synthetic samples). It keeps a media clock derived from its Clock's `now()` — never from counting
  * timer ticks, so timer lateness does not accumulate — and asks the consumer to emit everything
  * due up to the current media time, waking again when the next item is due (at most once per
  * `tickMs`, which coalesces items due within the same tick into one chunk).
  */
-import { performance } from 'node:perf_hooks';
 import { checkOption } from '../errors.js';
+import { systemClock, type Clock, type TimerHandle } from '../clock.js';
 
 /**
  * Emits every item due at or before `mediaS` (s) and returns the media time of the next item (s,
@@ -25,27 +25,33 @@ export interface PacerOptions {
    * media clock slips (the stream pauses for the stall) instead of flooding the consumer; default 0.25.
    */
   maxLagS: number;
+  /** Time source and timers; default the system clock (tests pass a fake one). */
+  clock: Clock;
 }
 
 /** Defaults of {@link PacerOptions}. */
-export const DEFAULT_PACER_OPTIONS: Readonly<PacerOptions> = Object.freeze({ speed: 1, tickMs: 1, maxLagS: 0.25 });
+export const DEFAULT_PACER_OPTIONS: Readonly<PacerOptions> = Object.freeze({ speed: 1, tickMs: 1, maxLagS: 0.25, clock: systemClock });
 
 /** Throws `IMU_ERR_BAD_OPTION` unless `speed` is a finite number in 0.1..10. */
 export function checkSpeed(speed: number, option = 'speed'): void {
   checkOption(Number.isFinite(speed) && speed >= 0.1 && speed <= 10, option, `must be 0.1..10, got ${speed}`);
 }
 
+/** Items due this close after the current media time are emitted now, s. */
+const DUE_SLACK_S = 1e-9;
+
 /** Calls a {@link PacerStep} at real-time pace; supports pause, resume and speed changes. */
 export class Pacer {
   private readonly step: PacerStep;
   private readonly tickMs: number;
   private readonly maxLagS: number;
+  private readonly clock: Clock;
   private speed: number;
   /** Media time (s) at `anchorMs` (real ms); the clock is `anchorMedia + (now − anchorMs)·speed`. */
   private anchorMedia = 0;
   private anchorMs = 0;
   private nextDue: number | null = 0;
-  private timer: NodeJS.Timeout | null = null;
+  private timer: TimerHandle | null = null;
   private running = false;
   private paused = false;
 
@@ -58,6 +64,7 @@ export class Pacer {
     this.speed = o.speed;
     this.tickMs = o.tickMs;
     this.maxLagS = o.maxLagS;
+    this.clock = o.clock;
   }
 
   /** Starts (or restarts) the media clock at `fromMediaS` s and emits what is due at once. */
@@ -66,7 +73,7 @@ export class Pacer {
     this.running = true;
     this.paused = false;
     this.anchorMedia = fromMediaS;
-    this.anchorMs = performance.now();
+    this.anchorMs = this.clock.now();
     this.nextDue = fromMediaS;
     this.run();
   }
@@ -89,7 +96,7 @@ export class Pacer {
   resume(): void {
     if (!this.running || !this.paused) return;
     this.paused = false;
-    this.anchorMs = performance.now();
+    this.anchorMs = this.clock.now();
     this.run();
   }
 
@@ -97,7 +104,7 @@ export class Pacer {
   setSpeed(speed: number): void {
     checkSpeed(speed);
     this.anchorMedia = this.mediaTime();
-    this.anchorMs = performance.now();
+    this.anchorMs = this.clock.now();
     this.speed = speed;
     if (this.running && !this.paused) {
       this.clear();
@@ -108,7 +115,7 @@ export class Pacer {
   /** Current media time, s. */
   mediaTime(): number {
     if (this.paused || !this.running) return this.anchorMedia;
-    return this.anchorMedia + ((performance.now() - this.anchorMs) / 1000) * this.speed;
+    return this.anchorMedia + ((this.clock.now() - this.anchorMs) / 1000) * this.speed;
   }
 
   /** Current speed factor. */
@@ -127,7 +134,7 @@ export class Pacer {
   }
 
   private clear(): void {
-    if (this.timer !== null) clearTimeout(this.timer);
+    if (this.timer !== null) this.clock.clearTimeout(this.timer);
     this.timer = null;
   }
 
@@ -138,10 +145,11 @@ export class Pacer {
     if (this.nextDue !== null && now - this.nextDue > this.maxLagS) {
       // The event loop stalled: slip the clock rather than emit the whole backlog at once.
       this.anchorMedia = this.nextDue + this.maxLagS;
-      this.anchorMs = performance.now();
+      this.anchorMs = this.clock.now();
       now = this.anchorMedia;
     }
-    this.nextDue = this.step(now);
+    // Due within a nanosecond counts as due: schedules carry float noise (0.009000000000000001 s).
+    this.nextDue = this.step(now + DUE_SLACK_S);
     // The step may have stopped or paused us (end of a replay, a listener calling pause()).
     if (!this.running || this.paused || this.timer !== null) return;
     if (this.nextDue === null) {
@@ -150,7 +158,8 @@ export class Pacer {
       return;
     }
     const waitMs = ((this.nextDue - this.mediaTime()) / this.speed) * 1000;
-    // Rounded up so the timer never fires before the item is due (an early wake is a wasted step).
-    this.timer = setTimeout(this.run, Math.max(this.tickMs, Math.ceil(waitMs)));
+    // Rounded up so the timer never fires before the item is due (an early wake is a wasted step);
+    // the slack keeps float noise (10.000000000000002 ms) from costing a whole ms.
+    this.timer = this.clock.setTimeout(this.run, Math.max(this.tickMs, Math.ceil(waitMs - DUE_SLACK_S * 1000)));
   };
 }

@@ -12,6 +12,7 @@ import { checkOption } from '../errors.js';
 import type { ByteSource, SourceState, SourceStatus } from './byte-source.js';
 import { scheduleDump, type DumpFormat, type DumpSchedule } from './dump-schedule.js';
 import { checkSpeed, Pacer } from './pacer.js';
+import { systemClock, type Clock } from '../clock.js';
 
 /** Options of {@link ReplaySource}. */
 export interface ReplaySourceOptions {
@@ -25,6 +26,8 @@ export interface ReplaySourceOptions {
   textRateHz: number;
   /** Scheduler tick, ms: units due within one tick are emitted as one chunk; default 1. */
   chunkMs: number;
+  /** Time source of the pace; default the system clock (tests pass a fake one). */
+  clock: Clock;
 }
 
 /** Defaults of {@link ReplaySourceOptions} (all but `path`). */
@@ -33,6 +36,7 @@ export const DEFAULT_REPLAY_SOURCE_OPTIONS: Readonly<Omit<ReplaySourceOptions, '
   speed: 1,
   textRateHz: 100,
   chunkMs: 1,
+  clock: systemClock,
 });
 
 /** Where a replay is (the WebSocket `status.replay` object). */
@@ -72,7 +76,7 @@ export class ReplaySource extends EventEmitter implements ByteSource {
     );
     checkOption(Number.isFinite(o.chunkMs) && o.chunkMs >= 0.5 && o.chunkMs <= 100, 'chunkMs', `must be 0.5..100 ms, got ${o.chunkMs}`);
     this.options = o;
-    this.pacer = new Pacer(this.step, { speed: o.speed, tickMs: o.chunkMs });
+    this.pacer = new Pacer(this.step, { speed: o.speed, tickMs: o.chunkMs, clock: o.clock });
     this.current = { kind: 'replay', name: basename(o.path), state: 'closed', path: o.path, reconnects: 0 };
   }
 

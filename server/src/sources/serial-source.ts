@@ -8,9 +8,9 @@
 import { EventEmitter } from 'node:events';
 import { realpathSync, statSync } from 'node:fs';
 import { stat } from 'node:fs/promises';
-import { performance } from 'node:perf_hooks';
 import { SerialPort } from 'serialport';
 import { checkOption } from '../errors.js';
+import { systemClock, type Clock, type TimerHandle } from '../clock.js';
 import type { ByteSource, SourceState, SourceStatus } from './byte-source.js';
 import {
   findBySerialNumber,
@@ -49,6 +49,8 @@ export interface SerialSourceOptions {
   lister?: PortLister;
   /** Where sysfs is, to read the USB serial number behind an explicit `path`; default `/sys` (tests point it elsewhere). */
   sysRoot: string;
+  /** Time source of the watchdog, presence check and backoff; default the system clock (tests pass a fake one). */
+  clock: Clock;
 }
 
 /** Defaults of {@link SerialSourceOptions}. */
@@ -59,6 +61,7 @@ export const DEFAULT_SERIAL_SOURCE_OPTIONS: Readonly<SerialSourceOptions> = Obje
   presenceCheckMs: 250,
   maxWriteQueueBytes: 4096,
   sysRoot: '/sys',
+  clock: systemClock,
 });
 
 /** OS errors that a retry will not fix without the user (state `error` instead of `waiting`). */
@@ -86,9 +89,9 @@ export class SerialSource extends EventEmitter implements ByteSource {
   private running = false;
   private attempt = 0;
   private opens = 0;
-  private retryTimer: NodeJS.Timeout | null = null;
-  private silenceTimer: NodeJS.Timeout | null = null;
-  private presenceTimer: NodeJS.Timeout | null = null;
+  private retryTimer: TimerHandle | null = null;
+  private silenceTimer: TimerHandle | null = null;
+  private presenceTimer: TimerHandle | null = null;
   private lastDataMs = 0;
   /** Bumped on every open/close so callbacks of an abandoned port are ignored. */
   private generation = 0;
@@ -226,7 +229,7 @@ export class SerialSource extends EventEmitter implements ByteSource {
     this.port = port;
     port.on('data', (chunk: Buffer) => {
       if (gen !== this.generation) return;
-      this.lastDataMs = performance.now();
+      this.lastDataMs = this.options.clock.now();
       this.emit('data', chunk);
     });
     port.on('error', (err: Error) => this.lost(gen, err));
@@ -255,7 +258,7 @@ export class SerialSource extends EventEmitter implements ByteSource {
       if (this.opens > 0) this.current.reconnects++;
       this.opens++;
       this.attempt = 0;
-      this.lastDataMs = performance.now();
+      this.lastDataMs = this.options.clock.now();
       this.armSilenceTimer(gen);
       this.startPresenceCheck(gen, path);
       if (this.current.serialNumber === undefined) this.learnSerialNumber(path);
@@ -304,8 +307,8 @@ export class SerialSource extends EventEmitter implements ByteSource {
     if (prev.state !== state || prev.error?.code !== error.code || prev.error?.message !== error.message) {
       this.setStatus(state, error);
     }
-    if (this.retryTimer !== null) clearTimeout(this.retryTimer);
-    this.retryTimer = setTimeout(() => {
+    if (this.retryTimer !== null) this.options.clock.clearTimeout(this.retryTimer);
+    this.retryTimer = this.options.clock.setTimeout(() => {
       this.retryTimer = null;
       void this.connect();
     }, delay);
@@ -315,11 +318,11 @@ export class SerialSource extends EventEmitter implements ByteSource {
   private armSilenceTimer(gen: number): void {
     const limit = this.options.silenceTimeoutMs;
     if (limit === 0) return;
-    const remaining = limit - (performance.now() - this.lastDataMs);
-    this.silenceTimer = setTimeout(() => {
+    const remaining = limit - (this.options.clock.now() - this.lastDataMs);
+    this.silenceTimer = this.options.clock.setTimeout(() => {
       this.silenceTimer = null;
       if (gen !== this.generation || !this.running) return;
-      if (performance.now() - this.lastDataMs < limit) {
+      if (this.options.clock.now() - this.lastDataMs < limit) {
         this.armSilenceTimer(gen);
         return;
       }
@@ -353,9 +356,9 @@ export class SerialSource extends EventEmitter implements ByteSource {
         this.lost(gen, new Error('device node vanished'));
         return;
       }
-      this.presenceTimer = setTimeout(() => void check(), every);
+      this.presenceTimer = this.options.clock.setTimeout(() => void check(), every);
     };
-    if (gen === this.generation && this.running) this.presenceTimer = setTimeout(() => void check(), every);
+    if (gen === this.generation && this.running) this.presenceTimer = this.options.clock.setTimeout(() => void check(), every);
   }
 
   /** A port that sends nothing is usually a dead USB CDC endpoint: close it and open it again. */
@@ -382,15 +385,15 @@ export class SerialSource extends EventEmitter implements ByteSource {
   }
 
   private clearWatchTimers(): void {
-    if (this.silenceTimer !== null) clearTimeout(this.silenceTimer);
+    if (this.silenceTimer !== null) this.options.clock.clearTimeout(this.silenceTimer);
     this.silenceTimer = null;
-    if (this.presenceTimer !== null) clearTimeout(this.presenceTimer);
+    if (this.presenceTimer !== null) this.options.clock.clearTimeout(this.presenceTimer);
     this.presenceTimer = null;
   }
 
   private clearTimers(): void {
     this.clearWatchTimers();
-    if (this.retryTimer !== null) clearTimeout(this.retryTimer);
+    if (this.retryTimer !== null) this.options.clock.clearTimeout(this.retryTimer);
     this.retryTimer = null;
   }
 }

@@ -39,6 +39,7 @@ import {
 import type { ByteSource, SourceStatus } from './byte-source.js';
 import { GRAVITY, MotionGenerator, type MotionParams, type MotionTruth } from './motion-generator.js';
 import { Pacer } from './pacer.js';
+import { systemClock, type Clock } from '../clock.js';
 import { SeededRandom } from './seeded-random.js';
 
 /** Options of {@link SyntheticSource}. */
@@ -69,6 +70,8 @@ export interface SyntheticSourceOptions {
   startUs: number;
   /** Scheduler tick, ms; default 1. */
   chunkMs: number;
+  /** Time source of the real-time pace; default the system clock (tests pass a fake one). */
+  clock: Clock;
 }
 
 /** Defaults of {@link SyntheticSourceOptions}. */
@@ -86,6 +89,7 @@ export const DEFAULT_SYNTHETIC_SOURCE_OPTIONS: Readonly<SyntheticSourceOptions> 
   asa: Object.freeze([176, 177, 165]) as unknown as [number, number, number],
   startUs: 0,
   chunkMs: 1,
+  clock: systemClock,
 });
 
 const GYRO_RANGES = [250, 500, 1000, 2000];
@@ -150,7 +154,7 @@ export class SyntheticSource extends EventEmitter implements ByteSource {
     checkOption(Number.isInteger(o.startUs) && o.startUs >= 0 && o.startUs <= 0xffffffff, 'startUs', 'must be a u32 µs value');
     this.options = o;
     this.motion = new MotionGenerator(o.motion);
-    this.pacer = new Pacer(this.step, { tickMs: o.chunkMs });
+    this.pacer = new Pacer(this.step, { tickMs: o.chunkMs, clock: o.clock });
     this.rng = new SeededRandom(o.seed);
     this.rateHz = o.rateHz;
     this.gyroFsDps = o.gyroFsDps;
