@@ -5,6 +5,8 @@
 #                 test/vectors/ matches what the core generates
 #   make vectors  regenerate test/vectors/*.hex and vectors.json (commit them)
 #   make arm      compile core + sketch for Cortex-M4 against arm-shim/
+#   make virtual  the virtual Teensy: core + sketch + virtual/ (host Teensy core,
+#                 MPU-9250/AK8963 model) as build/virtual/imu_virtual_teensy
 #   make clean    remove build/
 
 CORE_DIR := imu_teensy/src
@@ -27,8 +29,15 @@ TEST_OBJ := $(patsubst test/%.cpp,$(BUILD)/host/test/%.o,$(TEST_SRC))
 ARM_CORE_OBJ := $(patsubst $(CORE_DIR)/%.cpp,$(BUILD)/arm/%.o,$(CORE_SRC))
 ARM_SKETCH_OBJ := $(BUILD)/arm/imu_teensy.ino.o
 
-.PHONY: all test vectors check-vectors arm clean
-all: test arm
+VIRTUAL_SRC := $(wildcard virtual/*.cpp)
+VIRTUAL_CXXFLAGS := -std=c++14 -Wall -Wextra -Werror -O2 -g -I$(CORE_DIR) -Iarm-shim -Ivirtual -MMD -MP
+VIRTUAL_CORE_OBJ := $(patsubst $(CORE_DIR)/%.cpp,$(BUILD)/virtual/core/%.o,$(CORE_SRC))
+VIRTUAL_OBJ := $(patsubst virtual/%.cpp,$(BUILD)/virtual/sim/%.o,$(VIRTUAL_SRC))
+VIRTUAL_SKETCH_OBJ := $(BUILD)/virtual/imu_teensy.ino.o
+VIRTUAL_BIN := $(BUILD)/virtual/imu_virtual_teensy
+
+.PHONY: all test vectors check-vectors arm virtual clean
+all: test arm virtual
 
 test: $(BUILD)/host/imu_tests check-vectors
 	./$(BUILD)/host/imu_tests
@@ -73,7 +82,25 @@ $(ARM_SKETCH_OBJ): imu_teensy/imu_teensy.ino
 	@mkdir -p $(dir $@)
 	$(ARM_CXX) $(ARM_CXXFLAGS) -x c++ -c $< -o $@
 
+virtual: $(VIRTUAL_BIN)
+
+$(VIRTUAL_BIN): $(VIRTUAL_CORE_OBJ) $(VIRTUAL_SKETCH_OBJ) $(VIRTUAL_OBJ)
+	$(HOST_CXX) $(VIRTUAL_CXXFLAGS) -o $@ $^
+
+$(BUILD)/virtual/core/%.o: $(CORE_DIR)/%.cpp
+	@mkdir -p $(dir $@)
+	$(HOST_CXX) $(VIRTUAL_CXXFLAGS) -c $< -o $@
+
+$(BUILD)/virtual/sim/%.o: virtual/%.cpp
+	@mkdir -p $(dir $@)
+	$(HOST_CXX) $(VIRTUAL_CXXFLAGS) -c $< -o $@
+
+# The same sketch as on the board, compiled as C++ against arm-shim/ (implemented by virtual/).
+$(VIRTUAL_SKETCH_OBJ): imu_teensy/imu_teensy.ino
+	@mkdir -p $(dir $@)
+	$(HOST_CXX) $(VIRTUAL_CXXFLAGS) -x c++ -c $< -o $@
+
 clean:
 	rm -rf $(BUILD)
 
--include $(wildcard $(BUILD)/host/*/*.d $(BUILD)/arm/*.d)
+-include $(wildcard $(BUILD)/host/*/*.d $(BUILD)/arm/*.d $(BUILD)/virtual/*.d $(BUILD)/virtual/*/*.d)

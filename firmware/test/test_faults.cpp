@@ -176,10 +176,10 @@ TEST(int_never_firing_falls_back_to_polling_and_counts_the_wait) {
     b.intWired = false;
     b.begin();
     b.clear();
-    b.run(30000);
+    b.run(40000);
     const std::vector<std::string> logs = b.logs();
-    CHECK(logs.size() == 1 && logs[0].find("1 no INT edge for ") == 0 &&
-          logs[0].find(" ms: polling INT_STATUS") != std::string::npos);
+    // Two watchdog looks (each after > 8 ms of silence) that find data but no edge: then polling.
+    CHECK(logs.size() == 1 && logs[0] == "1 no INT edge for 18 ms: polling INT_STATUS");
     CHECK(b.lastStatus() & imuInfoStatusIntPolling);
     CHECK(b.streamer.intPolling() && b.streamer.ledState().intPolling);
     const std::vector<Frame> samples = b.samples();
@@ -187,9 +187,9 @@ TEST(int_never_firing_falls_back_to_polling_and_counts_the_wait) {
     if (samples.size() < 20) {
         return;
     }
-    // The samples made before the watchdog looked are lost, and say so.
+    // The samples made before the watchdog's second look are lost, and say so.
     const uint16_t firstSeq = u16At(samples[0].payload, 2);
-    CHECK(firstSeq >= 8 && firstSeq <= 9);
+    CHECK(firstSeq >= 16 && firstSeq <= 18);
     CHECK(samples[0].payload[1] & imuSampleFlagOverrun);
     CHECK(contiguous(samples, 0));
     CHECK_EQ(b.streamer.overruns(), firstSeq);
@@ -253,6 +253,26 @@ TEST(configuration_readback_catches_a_changed_register_while_data_flows) {
     b.run(1100000);
     CHECK(contains(b.logs(), "1 AK8963 config lost (reg 0x0A = 0x00): re-applied"));
     CHECK_EQ(b.bus.magRegister(0x0A), 0x16);
+}
+
+TEST(stall_inside_a_transfer_is_not_taken_for_a_dead_int_line) {
+    Bench b;
+    b.begin();
+    b.run(10000);
+    b.clear();
+    // The loop blocks 12 ms inside poll(): the edges wait in the ISR's flag,
+    // the watchdog looks once (data, no edge yet), then the edge is handed over.
+    b.bus.nowUs += 12000;
+    b.bus.setDataReady();
+    b.streamer.poll(b.bus.nowUs);
+    b.streamer.onDataReady(b.bus.nowUs - 100);
+    b.streamer.poll(b.bus.nowUs);
+    b.run(30000);
+    CHECK(!b.streamer.intPolling());
+    CHECK(b.logs().empty());
+    const std::vector<Frame> samples = b.samples();
+    CHECK(samples.size() == 31 && (samples[0].payload[1] & imuSampleFlagOverrun) && contiguous(samples, 0));
+    CHECK_EQ(b.streamer.overruns(), 11u);
 }
 
 TEST(stalled_loop_shows_as_seq_gap_and_overrun) {

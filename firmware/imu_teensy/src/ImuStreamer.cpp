@@ -90,6 +90,7 @@ void ImuStreamer::attemptSetup() {
         busErrors_ = 0;
         loss_.restartAt(imu_.settings().rateHz, nowUs);
         lastEventUs_ = nowUs;
+        lastDataUs_ = nowUs;
         lastCheckUs_ = nowUs;
     } else {
         setupCode_ = setupCodeOf(imu_.setupResult());
@@ -123,7 +124,9 @@ void ImuStreamer::handleDataReady(uint32_t tUs) {
         return;
     }
     lastEventUs_ = tUs;
+    lastDataUs_ = tUs;
     silentLooks_ = 0;
+    dataWithoutEdge_ = 0;
     const uint32_t lost = loss_.onEvent(tUs);
     if (!streaming_) {
         return;
@@ -215,7 +218,7 @@ void ImuStreamer::poll(uint32_t nowUs) {
 }
 
 void ImuStreamer::onSilence(uint32_t nowUs) {
-    const uint32_t silentMs = static_cast<uint32_t>(nowUs - lastEventUs_) / 1000;
+    const uint32_t silentMs = static_cast<uint32_t>(nowUs - lastDataUs_) / 1000;
     lastEventUs_ = nowUs;  // the next look comes one watchdog period later
     uint8_t status = 0;
     const bool ok = imu_.readIntStatus(&status);
@@ -224,20 +227,25 @@ void ImuStreamer::onSilence(uint32_t nowUs) {
         return;
     }
     if (status & intStatusRawDataRdy) {
-        // The chip has data but no edge came: INT is not wired, or wired to another pin.
-        if (!polling_) {
-            polling_ = true;
-            char text[imuStreamerLogTextMax + 1];
-            ImuTextWriter out(text, sizeof text);
-            out << "no INT edge for ";
-            out.decimal(silentMs);
-            out << " ms: polling INT_STATUS";
-            queueLog(ImuLogLevel::warning, text);
-            queueInfo();
+        // The chip has data but no edge came. Once is not proof: a loop that
+        // stalled inside a transfer has the edge waiting in the ISR's flag and
+        // hands it over next pass. A second look without an edge in between is.
+        silentLooks_ = 0;
+        if (polling_ || ++dataWithoutEdge_ < 2) {
+            return;
         }
+        polling_ = true;
+        char text[imuStreamerLogTextMax + 1];
+        ImuTextWriter out(text, sizeof text);
+        out << "no INT edge for ";
+        out.decimal(silentMs);
+        out << " ms: polling INT_STATUS";
+        queueLog(ImuLogLevel::warning, text);
+        queueInfo();
         handleDataReady(imu_.micros());
         return;
     }
+    dataWithoutEdge_ = 0;
     // No data at all: has the MPU lost its configuration (a reset), or stopped?
     lastCheckUs_ = nowUs;
     verifyConfig();

@@ -147,8 +147,10 @@ private:
     uint32_t setupTries_ = 0;  // failed tries since the last good set-up
     uint32_t nextSetupUs_ = 0;
     uint32_t lastEventUs_ = 0;  // last data-ready (or watchdog look)
+    uint32_t lastDataUs_ = 0;   // last data-ready
     uint32_t lastCheckUs_ = 0;
     uint8_t silentLooks_ = 0;   // watchdog looks in a row that found neither data nor a lost configuration
+    uint8_t dataWithoutEdge_ = 0;  // watchdog looks in a row that found data but had seen no edge
     uint8_t busErrors_ = 0;     // failed transfers in a row while streaming
     ImuLossCounter loss_;
     uint16_t seq_ = 0;
