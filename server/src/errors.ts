@@ -31,7 +31,8 @@ export type ImuErrorCode =
   | 'IMU_ERR_NOT_COURSE_BOARD'
   // Page-side (web/js/ws-client.js): a command could not reach the bridge or got no reply.
   | 'IMU_ERR_DISCONNECTED'
-  | 'IMU_ERR_TIMEOUT';
+  | 'IMU_ERR_TIMEOUT'
+  | 'IMU_ERR_VIRTUAL_TEENSY';
 
 /** An Error with a stable `code` and optional structured details. */
 export class ImuError extends Error {

@@ -6,6 +6,7 @@ import type { ByteSource } from '../sources/byte-source.js';
 import { SerialSource } from '../sources/serial-source.js';
 import { ReplaySource } from '../sources/replay-source.js';
 import { SyntheticSource } from '../sources/synthetic-source.js';
+import { startVirtualTeensy } from '../sources/virtual-teensy.js';
 import { findTeensy, listPorts } from '../sources/port-finder.js';
 import { DEFAULT_FILTER_NAME, listFilters } from '../fusion/filter-registry.js';
 import { isLoopbackHost } from '../server/http-server.js';
@@ -25,7 +26,7 @@ export const BUNDLED_REPLAY = packagePath('data', 'replay', 'broad-02-synth.dump
 interface ServeOptions {
   port?: string;
   replay?: string;
-  simulate?: boolean;
+  simulate?: boolean | string;
   auto?: boolean;
   httpPort: string;
   host: string;
@@ -48,7 +49,10 @@ export function registerServeCommand(program: Command, io: CliIo): void {
     .description('run the tracker: read the IMU, fuse, serve the page and the WebSocket')
     .option('--port <path>', 'serial device of the Teensy (e.g. /dev/ttyACM0)')
     .option('--replay <file>', 'replay a recorded dump instead of a device')
-    .option('--simulate', 'simulated 1 kHz device (synthetic head motion, through the full decode path)')
+    .option(
+      '--simulate [kind]',
+      "simulated device: 'synthetic' (default; synthetic head motion, through the full decode path) or 'teensy' (the firmware built for this machine behind a pty: needs make, g++, socat; faults from IMU_VIRTUAL_TEENSY_FAULTS)",
+    )
     .option('--auto', 'use the first Teensy found, else replay the bundled recording in a loop')
     .option('--http-port <n>', 'HTTP/WebSocket port', '8080')
     .option('--host <h>', 'listen address (non-loopback exposes the tracker to the network)', '127.0.0.1')
@@ -68,7 +72,7 @@ export function registerServeCommand(program: Command, io: CliIo): void {
 }
 
 async function serve(o: ServeOptions, io: CliIo): Promise<void> {
-  const chosen = [o.port !== undefined, o.replay !== undefined, o.simulate === true, o.auto === true].filter(Boolean).length;
+  const chosen = [o.port !== undefined, o.replay !== undefined, o.simulate !== undefined, o.auto === true].filter(Boolean).length;
   if (chosen > 1) throw new UsageError('choose one of --port, --replay, --simulate, --auto');
   if (chosen === 0) throw new UsageError('no source: give --port PATH, --replay FILE, --simulate or --auto');
   const httpPort = numberOption('http-port', o.httpPort, 0, 65535, true);
@@ -85,8 +89,12 @@ async function serve(o: ServeOptions, io: CliIo): Promise<void> {
     const rateHz = numberOption('opentrack-rate', o.opentrackRate, 0, 10000);
     outputs.push(new OpentrackSender({ ...target, rateHz }));
   }
+  if (o.simulate !== undefined && o.simulate !== true && o.simulate !== 'synthetic' && o.simulate !== 'teensy') {
+    throw new UsageError(`option '--simulate': unknown kind '${o.simulate}' (valid: synthetic, teensy)`);
+  }
   const log = consoleLog(io);
-  const source = await chooseSource(o, speed, io);
+  const cleanups: Array<() => Promise<void>> = [];
+  const source = await chooseSource(o, speed, io, cleanups);
   if (o.slimevr !== undefined) {
     const target = o.slimevr === true ? { host: DEFAULT_SLIMEVR_OPTIONS.host, port: SLIME_DEFAULT_PORT } : parseHostPort(o.slimevr, 'slimevr');
     if (!Object.hasOwn(SLIME_POSITIONS, o.slimevrPosition)) {
@@ -115,15 +123,22 @@ async function serve(o: ServeOptions, io: CliIo): Promise<void> {
   await io.interrupted();
   io.err('stopping…');
   await bridge.close();
+  for (const cleanup of cleanups) await cleanup();
 }
 
-async function chooseSource(o: ServeOptions, speed: number, io: CliIo): Promise<ByteSource> {
+async function chooseSource(o: ServeOptions, speed: number, io: CliIo, cleanups: Array<() => Promise<void>>): Promise<ByteSource> {
   if (o.port !== undefined) return new SerialSource({ path: o.port });
   if (o.replay !== undefined) {
     if (!existsSync(o.replay)) throw new ImuError('IMU_ERR_FILE', `replay file '${o.replay}' not found`, { path: o.replay });
     return new ReplaySource({ path: o.replay, loop: o.loop === true, speed });
   }
-  if (o.simulate === true) return new SyntheticSource();
+  if (o.simulate === 'teensy') {
+    const board = await startVirtualTeensy();
+    cleanups.push(() => board.stop());
+    io.err(`virtual Teensy (firmware/virtual/) at ${board.path}`);
+    return new SerialSource({ path: board.path });
+  }
+  if (o.simulate !== undefined) return new SyntheticSource();
   const ports = await listPorts();
   const teensy = findTeensy(ports);
   if (teensy !== undefined) {
