@@ -10,12 +10,12 @@
 import { spawn, spawnSync, type ChildProcess } from 'node:child_process';
 import { existsSync, lstatSync, unlinkSync } from 'node:fs';
 import { tmpdir } from 'node:os';
-import { dirname, join, resolve } from 'node:path';
-import { fileURLToPath } from 'node:url';
+import { join } from 'node:path';
 import { ImuError } from '../errors.js';
+import { packagePath } from '../package-info.js';
 
-/** The repository's firmware/ folder (this file is server/src/sources/). */
-export const FIRMWARE_DIR = resolve(dirname(fileURLToPath(import.meta.url)), '..', '..', '..', 'firmware');
+/** The firmware/ folder of a repository checkout (an installed package does not ship it). */
+export const FIRMWARE_DIR = packagePath('firmware');
 /** The board program `make -C firmware virtual` builds. */
 export const VIRTUAL_TEENSY_BINARY = join(FIRMWARE_DIR, 'build', 'virtual', 'imu_virtual_teensy');
 
@@ -69,6 +69,13 @@ function hasTool(command: string, args: string[]): boolean {
  * `IMU_ERR_VIRTUAL_TEENSY` naming what is missing (make, g++) or what the build printed.
  */
 export function buildVirtualTeensy(): string {
+  if (!existsSync(join(FIRMWARE_DIR, 'Makefile'))) {
+    throw new ImuError(
+      'IMU_ERR_VIRTUAL_TEENSY',
+      `the virtual Teensy is built from the firmware sources, which are not in ${FIRMWARE_DIR}: run it from a clone of the repository`,
+      {},
+    );
+  }
   const haveMake = hasTool('make', ['--version']);
   const haveCxx = hasTool('g++', ['--version']);
   if (!haveMake || !haveCxx) {
