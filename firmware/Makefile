@@ -30,7 +30,7 @@ ARM_CORE_OBJ := $(patsubst $(CORE_DIR)/%.cpp,$(BUILD)/arm/%.o,$(CORE_SRC))
 ARM_SKETCH_OBJ := $(BUILD)/arm/imu_teensy.ino.o
 
 VIRTUAL_SRC := $(wildcard virtual/*.cpp)
-VIRTUAL_CXXFLAGS := -std=c++14 -Wall -Wextra -Werror -O2 -g -I$(CORE_DIR) -Iarm-shim -Ivirtual -MMD -MP
+VIRTUAL_CXXFLAGS := -std=c++14 -Wall -Wextra -Werror -O1 -g -I$(CORE_DIR) -Iarm-shim -Ivirtual -MMD -MP
 VIRTUAL_CORE_OBJ := $(patsubst $(CORE_DIR)/%.cpp,$(BUILD)/virtual/core/%.o,$(CORE_SRC))
 VIRTUAL_OBJ := $(patsubst virtual/%.cpp,$(BUILD)/virtual/sim/%.o,$(VIRTUAL_SRC))
 VIRTUAL_SKETCH_OBJ := $(BUILD)/virtual/imu_teensy.ino.o

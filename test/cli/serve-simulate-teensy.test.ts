@@ -4,11 +4,9 @@ import { existsSync } from 'node:fs';
 import { EXIT_OK, EXIT_USAGE, runCli } from '../../server/src/cli/main.js';
 import { bufferIo } from './helpers.js';
 import { connectProbe } from '../reliability/ws-probe.js';
-import { buildVirtualTeensy } from '../../server/src/sources/virtual-teensy.js';
 
 describe('serve --simulate teensy', () => {
   it('streams orientation from the virtual Teensy and stops the board on exit', async () => {
-    buildVirtualTeensy(); // outside the wait below: a first build takes a while
     const io = bufferIo();
     const done = runCli(['serve', '--simulate', 'teensy', '--http-port', '0'], io);
     const t0 = Date.now();

@@ -8,7 +8,7 @@
  * left running. The board exits when socat goes (its stdin ends).
  */
 import { spawn, spawnSync, type ChildProcess } from 'node:child_process';
-import { existsSync, lstatSync, unlinkSync } from 'node:fs';
+import { existsSync, lstatSync, mkdirSync, unlinkSync } from 'node:fs';
 import { tmpdir } from 'node:os';
 import { join } from 'node:path';
 import { ImuError } from '../errors.js';
@@ -87,7 +87,13 @@ export function buildVirtualTeensy(): string {
       { missing },
     );
   }
-  const r = spawnSync('make', ['--no-print-directory', '-C', FIRMWARE_DIR, 'virtual'], { encoding: 'utf8' });
+  // Two processes building at once (tests in parallel, a test beside serve) would write the same
+  // objects: flock(1) serialises them where it exists.
+  const make = ['make', '--no-print-directory', '-j2', '-C', FIRMWARE_DIR, 'virtual'];
+  mkdirSync(join(FIRMWARE_DIR, 'build'), { recursive: true });
+  const locked = hasTool('flock', ['--version']);
+  const command = locked ? ['flock', join(FIRMWARE_DIR, 'build', '.virtual-build.lock'), ...make] : make;
+  const r = spawnSync(command[0], command.slice(1), { encoding: 'utf8' });
   if (r.status !== 0 || !existsSync(VIRTUAL_TEENSY_BINARY)) {
     const output = `${r.stdout ?? ''}${r.stderr ?? ''}`.trim().split('\n').slice(-15).join('\n');
     throw new ImuError('IMU_ERR_VIRTUAL_TEENSY', `building the virtual Teensy failed (make -C firmware virtual):\n${output}`, {});
