@@ -1,7 +1,8 @@
 /**
  * Makes docs/screenshot.png (1280×800) for the README: starts `serve --replay` on the bundled
  * recording, opens the page in headless Chromium, waits until the head is moving and the plots
- * are full, and saves the page. Usage: npx tsx scripts/screenshot.ts [out.png]
+ * are full, and saves the page. Then the VR view (/vr.html, 1280×720) in each mode:
+ * docs/vr-mono.png, docs/vr-stereo.png, docs/vr-lens.png. Usage: npx tsx scripts/screenshot.ts [out.png]
  */
 import { join } from 'node:path';
 import { launchChromium } from '../test/web/chromium.js';
@@ -35,6 +36,23 @@ async function main(): Promise<void> {
     await page.screenshot({ path: out });
     if (browser.errors.length) throw new Error(`page errors:\n${browser.errors.join('\n')}`);
     console.log(`wrote ${out}`);
+    await page.setViewportSize({ width: 1280, height: 720 });
+    for (const mode of ['mono', 'stereo', 'lens']) {
+      await page.goto(`${bridge.url}vr.html?mode=${mode}`);
+      for (;;) {
+        const frames = (await page.evaluate('window.__vr && window.__vr.view.appliedMessage ? window.__vr.view.frames : 0')) as number;
+        if (frames > 5) break;
+        if (Date.now() > deadline + 120_000) throw new Error(`VR view (${mode}) did not draw`);
+        await page.waitForTimeout(200);
+      }
+      // The figures stay in the corner; the settings panel is folded.
+      if (await page.isVisible('#vr-panel details[open]')) await page.click('#vr-panel summary');
+      await page.waitForTimeout(1500);
+      const file = join(REPO, 'docs', `vr-${mode}.png`);
+      await page.screenshot({ path: file });
+      console.log(`wrote ${file}`);
+    }
+    if (browser.errors.length) throw new Error(`VR view errors:\n${browser.errors.join('\n')}`);
   } finally {
     await browser.close();
     await bridge.stop();

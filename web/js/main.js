@@ -18,6 +18,7 @@ import { Controls } from './controls.js';
 import { CompareView } from './compare-view.js';
 import { FlatlandView } from './flatland-view.js';
 import { CoursePanel } from './course-panel.js';
+import { VrTab } from './vr-tab.js';
 
 const HEAD_POS = new THREE.Vector3(0, 1.05, 0);
 /** Start camera: far enough back that all four compass letters stay clear of the overlays. */
@@ -43,8 +44,9 @@ const TEXT_PERIOD_MS = 100;
 /** @type {FlatlandView} */ let flatland;
 /** @type {CoursePanel} */ let coursePanel;
 /** @type {HTMLElement} */ let host;
+/** @type {VrTab} */ let vrTab;
 
-/** 'head' | 'compare' | 'flatland' */
+/** 'head' | 'compare' | 'flatland' | 'vr' */
 let view = 'head';
 /** Newest orientation message and whether it has been drawn. */
 /** @type {any} */ let latest = null;
@@ -102,6 +104,10 @@ const hook = {
   opens: 0,
   view,
   /** @type {any[]} */ replies: [],
+  /** The VR tab (its VrView once built). */
+  get vr() {
+    return vrTab;
+  },
 };
 /** @type {any} */ (window).__imu = hook;
 
@@ -148,6 +154,9 @@ function init() {
     /** @type {HTMLElement} */ (document.getElementById('flat-state')),
   );
 
+  vrTab = new VrTab(/** @type {HTMLElement} */ (document.getElementById('viewport')));
+  vrTab.setSize(host.clientWidth, host.clientHeight, renderer.getPixelRatio());
+
   socket = new BridgeSocket(bridgeUrl(), { onMessage, onState });
   controls = new Controls(socket, log);
   coursePanel = new CoursePanel(socket, log);
@@ -171,6 +180,7 @@ function onWindowResize() {
   camera.aspect = w / h;
   camera.updateProjectionMatrix();
   renderer.setSize(w, h);
+  vrTab.setSize(w, h, renderer.getPixelRatio());
 }
 
 /** Camera back to its start and the recenter offset dropped: the true ENU heading again. */
@@ -202,7 +212,10 @@ function setView(next) {
     tab.classList.toggle('active', /** @type {HTMLElement} */ (tab).dataset.view === next);
   }
   /** @type {HTMLElement} */ (document.getElementById('flatland')).hidden = next !== 'flatland';
-  /** @type {HTMLElement} */ (document.querySelector('.view-buttons')).hidden = next === 'flatland';
+  /** @type {HTMLElement} */ (document.querySelector('.view-buttons')).hidden = next === 'flatland' || next === 'vr';
+  // The VR view has its own figures and panel where the log floats.
+  /** @type {HTMLElement} */ (document.getElementById('log-panel')).hidden = next === 'vr';
+  vrTab.show(next === 'vr');
   // Compare cells carry their own readouts; flatland has its legend.
   /** @type {HTMLElement} */ (document.getElementById('readouts')).hidden = next !== 'head';
   // Over the 3D views the log floats top right; flatland fills the viewport, so the log moves
@@ -248,6 +261,7 @@ function onMessage(msg) {
       statusBar.noteOrientation(msg);
       compareView.update(msg);
       flatland.update(msg);
+      vrTab.setMessage(msg);
       break;
     case 'plot':
       hook.plots++;
@@ -310,6 +324,8 @@ function animate() {
   }
   if (view === 'compare') {
     compareView.render(renderer, camera, orbit.target, yawOffset, textDue);
+  } else if (view === 'vr') {
+    vrTab.render(renderer);
   } else {
     renderer.render(scene, camera);
     if (view === 'flatland') flatland.drawDial();

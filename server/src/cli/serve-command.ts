@@ -12,6 +12,8 @@ import { DEFAULT_FILTER_NAME, listFilters } from '../fusion/filter-registry.js';
 import { isLoopbackHost } from '../server/http-server.js';
 import { startBridge } from '../server/bridge.js';
 import { PACKAGE_ROOT, packagePath } from '../package-info.js';
+import { vrViewUrls } from '../server/vr-link.js';
+import { qrSymbol, qrTerminal } from '../server/qr-code.js';
 import { CalibrationStore } from '../calibration/calibration-store.js';
 import { consoleLog } from './console-log.js';
 import { DEFAULT_OPENTRACK_OPTIONS, OPENTRACK_DEFAULT_PORT, OpentrackSender, parseHostPort } from '../outputs/opentrack-sender.js';
@@ -120,10 +122,18 @@ async function serve(o: ServeOptions, io: CliIo): Promise<void> {
   });
   io.out(`imu-bridge: ${source.kind} ${source.status().name} → open ${bridge.url}`);
   for (const out of outputs) io.out(`imu-bridge: ${String(out.status().kind)} → udp ${String(out.status().target)}`);
+  printVrLink(vrViewUrls(bridge.http.host, bridge.http.port), io);
   await io.interrupted();
   io.err('stopping…');
   await bridge.close();
   for (const cleanup of cleanups) await cleanup();
+}
+
+/** On a network bind: the VR view's URL(s) and a QR code of the first, for a phone in a viewer. */
+function printVrLink(urls: string[], io: CliIo): void {
+  if (urls.length === 0) return;
+  io.out(`VR view for a phone (scan, then fullscreen): ${urls.join('  ')}`);
+  io.out(qrTerminal(qrSymbol(urls[0]), io.isTTY));
 }
 
 async function chooseSource(o: ServeOptions, speed: number, io: CliIo, cleanups: Array<() => Promise<void>>): Promise<ByteSource> {

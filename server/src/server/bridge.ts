@@ -5,6 +5,7 @@ import { Pipeline, type PipelineOptions } from '../pipeline/pipeline.js';
 import type { OrientationOutput } from '../pipeline/orientation-output.js';
 import { startHttpServer, type HttpServerHandle } from './http-server.js';
 import { WsHub, type LogLevel, type WsHubOptions } from './ws-hub.js';
+import { vrLinkBody, vrViewUrls } from './vr-link.js';
 
 /** Options of {@link startBridge}. */
 export interface BridgeOptions extends Omit<PipelineOptions, 'log'> {
@@ -42,7 +43,13 @@ export async function startBridge(o: BridgeOptions): Promise<Bridge> {
   const { source, host, port, webDir, allowOrigins, hub: hubOptions, log: _log, outputs, ...pipelineOptions } = o;
   const pipeline = new Pipeline(source, { ...pipelineOptions, log });
   for (const output of outputs ?? []) pipeline.addOutput(output);
-  const http = await startHttpServer({ host, port, webDir });
+  const http = await startHttpServer({
+    host,
+    port,
+    webDir,
+    // The VR view's address for a phone (empty on a loopback bind); the page shows it as a QR code.
+    jsonRoutes: { '/api/vr-link': (h) => vrLinkBody(vrViewUrls(h.host, h.port)) },
+  });
   const hub = new WsHub(
     http,
     {

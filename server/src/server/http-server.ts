@@ -1,4 +1,4 @@
-/** The HTTP server: serves web/ and the two vendored browser libraries, nothing else. */
+/** The HTTP server: serves web/, the two vendored browser libraries and a few small JSON answers, nothing else. */
 import { createServer, type IncomingMessage, type Server, type ServerResponse } from 'node:http';
 import { createReadStream, promises as fsp } from 'node:fs';
 import { join } from 'node:path';
@@ -16,6 +16,8 @@ export interface HttpServerOptions {
   port?: number;
   /** The page's folder (served at `/`); default the package's web/. */
   webDir?: string;
+  /** JSON answers by exact path (e.g. `/api/vr-link`), computed per request from the handle. */
+  jsonRoutes?: Readonly<Record<string, (h: HttpServerHandle) => unknown>>;
 }
 
 /** A listening server. */
@@ -67,7 +69,7 @@ export async function startHttpServer(opts: HttpServerOptions): Promise<HttpServ
       }),
   };
   handle.server.on('request', (req, res) => {
-    handleRequest(req, res, handle, mounts).catch(() => {
+    handleRequest(req, res, handle, mounts, opts.jsonRoutes ?? {}).catch(() => {
       if (!res.headersSent) sendError(res, handle, 500, 'internal error');
       else res.destroy();
     });
@@ -92,7 +94,13 @@ export async function startHttpServer(opts: HttpServerOptions): Promise<HttpServ
   return handle;
 }
 
-async function handleRequest(req: IncomingMessage, res: ServerResponse, h: HttpServerHandle, mounts: StaticMount[]): Promise<void> {
+async function handleRequest(
+  req: IncomingMessage,
+  res: ServerResponse,
+  h: HttpServerHandle,
+  mounts: StaticMount[],
+  jsonRoutes: Readonly<Record<string, (h: HttpServerHandle) => unknown>>,
+): Promise<void> {
   if (isLoopbackHost(h.host) && !h.hostNames.includes(req.headers.host ?? '')) {
     // DNS-rebinding guard: a loopback server only answers to its own names.
     sendError(res, h, 421, 'wrong host');
@@ -104,6 +112,13 @@ async function handleRequest(req: IncomingMessage, res: ServerResponse, h: HttpS
     return;
   }
   const rawPath = (req.url ?? '/').split('?')[0].split('#')[0];
+  const route = Object.hasOwn(jsonRoutes, rawPath) ? jsonRoutes[rawPath] : undefined;
+  if (route !== undefined) {
+    const body = Buffer.from(JSON.stringify(route(h)), 'utf8');
+    writeHead(res, h, 200, 'application/json; charset=utf-8', body.length);
+    res.end(req.method === 'HEAD' ? undefined : body);
+    return;
+  }
   const file = resolveStaticPath(rawPath, mounts);
   if (file === null) {
     sendError(res, h, rawPath.startsWith('/') ? 404 : 400, 'not found');

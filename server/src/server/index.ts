@@ -6,3 +6,5 @@ export * from './security-headers.js';
 export * from './ws-hub.js';
 export * from './command-schema.js';
 export * from './token-bucket.js';
+export * from './qr-code.js';
+export * from './vr-link.js';
