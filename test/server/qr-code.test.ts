@@ -21,7 +21,7 @@ function decode(grid: boolean[][], scale = 4): string | null {
 
 /** The terminal text back to modules: each character cell is two modules (top, bottom). */
 function gridFromTerminal(text: string): boolean[][] {
-  const lines = text.replace(/\x1b\[[0-9;]*m/g, '').split('\n');
+  const lines = text.replaceAll('\x1b[30;47m', '').replaceAll('\x1b[0m', '').split('\n');
   const grid: boolean[][] = [];
   for (const line of lines) {
     const chars = [...line];

@@ -42,7 +42,7 @@ describe('JSON routes of the HTTP server', () => {
   });
 
   it('answers an exact path with JSON computed from the handle; other paths stay files', async () => {
-    h = await startHttpServer({ port: 0, webDir: resolve('web'), nodeModulesDir: resolve('node_modules'), jsonRoutes: { '/api/vr-link': (s) => vrLinkBody(vrViewUrls(s.host, s.port)) } });
+    h = await startHttpServer({ port: 0, webDir: resolve('web'), jsonRoutes: { '/api/vr-link': (s) => vrLinkBody(vrViewUrls(s.host, s.port)) } });
     const res = await fetch(`${h.origin}/api/vr-link?x=1`);
     expect(res.status).toBe(200);
     expect(res.headers.get('content-type')).toBe('application/json; charset=utf-8');

@@ -33,12 +33,31 @@ interface Snapshot {
   yawOffset: number[];
 }
 
+/** The page's test hook (web/js/vr-main.js): the VrView and three.js, as far as the tests use them. */
+interface VrHook {
+  connected: boolean;
+  orientations: number;
+  THREE: { DataTexture: new (data: Uint8Array, w: number, h: number) => { needsUpdate: boolean } };
+  view: {
+    frames: number;
+    settings: { mode: string; predict: boolean; horizonMs: number };
+    params: typeof DEFAULT_VIEWER_PARAMS;
+    figures: { poseAgeMs: number; horizonMs: number; frameMs: number; cpuMs: number };
+    appliedMessage: { q: Quat; rate: Vec3 };
+    recenteredOn: { q: Quat };
+    yawOffset: number[];
+    pass: { targets: { width: number; height: number }[]; override: unknown };
+    setSettings(s: Partial<{ mode: string; predict: boolean; horizonMs: number }>): void;
+    cameraPoses(): Snapshot['cams'];
+  };
+}
+
 /** Evaluates `f(window.__vr, arg)` in the page through the DevTools protocol (the page's CSP blocks in-page eval). */
-async function vr<T, A = null>(f: (h: any, arg: A) => T, arg: A | null = null): Promise<T> {
+async function vr<T, A = null>(f: (h: VrHook, arg: A) => T, arg: A | null = null): Promise<T> {
   return page.evaluate(`window.__vr && (${f.toString()})(window.__vr, ${JSON.stringify(arg)})`) as Promise<T>;
 }
 
-async function waitVr<A = null>(f: (h: any, arg: A) => boolean, arg: A | null = null, timeout = STEP_TIMEOUT): Promise<void> {
+async function waitVr<A = null>(f: (h: VrHook, arg: A) => boolean, arg: A | null = null, timeout = STEP_TIMEOUT): Promise<void> {
   const end = Date.now() + timeout;
   while (!(await vr(f, arg).catch(() => false))) {
     if (Date.now() > end) throw new Error(`timed out after ${timeout} ms waiting for ${f.toString()}`);
