@@ -1,13 +1,20 @@
 /**
- * `npm run bench`: decode throughput, fusion speed per filter, serial→WebSocket latency through a
- * socat pty at 1 kHz, and 100 WebSocket clients at 100 Hz. Prints figures and targets; asserts nothing.
+ * `npm run bench`: trial CSV parsing and `eval` throughput, decode throughput, fusion speed per
+ * filter and against the reference C++ VQF (when the `vqf` Python package is installed),
+ * serial→WebSocket latency through a socat pty at 1 kHz beside a bare bridge with one core kept
+ * busy, and 100 WebSocket clients at 100 Hz. Prints figures and targets; asserts nothing.
  */
-import { spawn, type ChildProcess } from 'node:child_process';
-import { promises as fsp } from 'node:fs';
+import { spawn, spawnSync, type ChildProcess } from 'node:child_process';
+import { promises as fsp, readdirSync, readFileSync, writeFileSync, mkdtempSync } from 'node:fs';
+import { gunzipSync } from 'node:zlib';
+import { tmpdir } from 'node:os';
+import { join } from 'node:path';
 import { WebSocket } from 'ws';
 import { FrameDecoderCore } from '../../server/src/protocol/frame-decoder.js';
 import { DeviceSession } from '../../server/src/pipeline/device-session.js';
-import { readTrial } from '../../server/src/dataset/trial-reader.js';
+import { parseTrial, readTrial } from '../../server/src/dataset/trial-reader.js';
+import { evaluateTrials } from '../../server/src/cli/trial-evaluation.js';
+import { DEFAULT_FILTER_NAME } from '../../server/src/fusion/filter-registry.js';
 import { synthDump } from '../../server/src/dataset/synth-dump.js';
 import { createFilter, listFilters } from '../../server/src/fusion/filter-registry.js';
 import type { Vec3 } from '../../server/src/math/vec3.js';
@@ -15,7 +22,36 @@ import { openPtyPair } from '../helpers/pty.js';
 import { infoBytes, sampleBytes } from './device-frames.js';
 
 const TRIAL = 'data/broad/21_undisturbed_fast_combined.csv.gz';
+const BROAD = 'data/broad';
 const line = (s: string): void => void process.stdout.write(s + '\n');
+
+/** CPU time of `f`, ms (user + system of this process: the figure a loaded machine distorts least). */
+function cpuMs(f: () => void): number {
+  const c0 = process.cpuUsage();
+  f();
+  const c = process.cpuUsage(c0);
+  return (c.user + c.system) / 1000;
+}
+
+function benchParse(): void {
+  const files = readdirSync(BROAD).filter((f) => f.endsWith('.csv.gz')).sort().map((f) => join(BROAD, f));
+  const gz = files.map((f) => readFileSync(f));
+  let raw: Buffer[] = [];
+  const bytes = (): number => raw.reduce((a, b) => a + b.length, 0);
+  let gunzipMs = Infinity, parseMs = Infinity;
+  for (let r = 0; r < 3; r++) {
+    gunzipMs = Math.min(gunzipMs, cpuMs(() => (raw = gz.map((z) => gunzipSync(z)))));
+    parseMs = Math.min(parseMs, cpuMs(() => raw.forEach((b) => parseTrial(b, 'bench'))));
+  }
+  const mb = bytes() / 1e6;
+  line(`trial CSV: ${files.length} trials, ${mb.toFixed(1)} MB: gunzip ${(mb / (gunzipMs / 1000)).toFixed(0)} MB/s, parse ${(mb / (parseMs / 1000)).toFixed(0)} MB/s (CPU time, best of 3)`);
+  const t0 = process.hrtime.bigint();
+  const c0 = process.cpuUsage();
+  evaluateTrials(files, { filter: DEFAULT_FILTER_NAME, useMag: true, feed: 'device' });
+  const c = process.cpuUsage(c0);
+  const wall = Number(process.hrtime.bigint() - t0) / 1e6;
+  line(`eval of the ${files.length} trials in process (read, synth, decode, filter, score): ${(wall / 1000).toFixed(2)} s wall, ${((c.user + c.system) / 1e6).toFixed(2)} s CPU (target end to end ≤ 1.5 s: time npx imu-bridge eval data/broad/*.csv.gz)`);
+}
 
 function benchDecode(): void {
   const dump = synthDump(readTrial(TRIAL));
@@ -62,8 +98,54 @@ function benchFusion(): void {
   }
 }
 
-async function startChild(args: string[]): Promise<{ child: ChildProcess; url: string }> {
-  const child = spawn(process.execPath, ['--import', 'tsx', 'test/bench/bridge-child.ts', ...args], { stdio: ['pipe', 'pipe', 'inherit'] });
+/** TS VQF (default params) against the authors' C++ VQF, both over the same samples, mag on every sample. */
+function benchVqfReference(): void {
+  const probe = spawnSync('python3', ['-c', 'import vqf, numpy'], { encoding: 'utf8' });
+  if (probe.status !== 0) {
+    line('vqf TS vs reference C++: skipped (python3 -c "import vqf" fails; pip install vqf)');
+    return;
+  }
+  const trial = readTrial(TRIAL);
+  const n = 1_000_000;
+  const ts = 1 / trial.rateHz;
+  const rows = new Float64Array(9 * n);
+  for (let k = 0; k < n; k++) {
+    const i = k % trial.length;
+    for (let c = 0; c < 3; c++) {
+      rows[9 * k + c] = trial.gyr[3 * i + c];
+      rows[9 * k + 3 + c] = trial.acc[3 * i + c];
+      rows[9 * k + 6 + c] = trial.mag[3 * i + c];
+    }
+  }
+  const file = join(mkdtempSync(join(tmpdir(), 'imu-bench-vqf-')), 'samples.f64');
+  writeFileSync(file, rows);
+  const py = spawnSync('python3', ['test/bench/vqf_cpp_bench.py', file, String(ts)], { encoding: 'utf8' });
+  const cpp = Number(/NS_PER_UPDATE (\S+)/.exec(py.stdout)?.[1]);
+  const g: Vec3 = [0, 0, 0], a: Vec3 = [0, 0, 0], m: Vec3 = [0, 0, 0];
+  let best = Infinity;
+  for (let r = 0; r < 3; r++) {
+    const f = createFilter('vqf');
+    const t0 = process.hrtime.bigint();
+    for (let k = 0; k < n; k++) {
+      const o = 9 * k;
+      g[0] = rows[o]; g[1] = rows[o + 1]; g[2] = rows[o + 2];
+      a[0] = rows[o + 3]; a[1] = rows[o + 4]; a[2] = rows[o + 5];
+      m[0] = rows[o + 6]; m[1] = rows[o + 7]; m[2] = rows[o + 8];
+      f.update(g, a, m, ts);
+    }
+    best = Math.min(best, Number(process.hrtime.bigint() - t0) / n);
+  }
+  if (!Number.isFinite(cpp)) {
+    line(`vqf TS ${best.toFixed(0)} ns/update; reference C++ failed: ${py.stderr.trim().split('\n').pop() ?? ''}`);
+    return;
+  }
+  line(`vqf TS vs reference C++ (${n / 1e6} M samples of ${trial.name}, mag every sample, best of 3): TS ${best.toFixed(0)} ns/update, C++ updateBatch ${cpp.toFixed(0)} ns/update, ratio TS/C++ ${(best / cpp).toFixed(2)} (target ≤ 1.0)`);
+}
+
+const BRIDGES = { ours: 'test/bench/bridge-child.ts', bare: 'test/bench/bare-bridge.ts' } as const;
+
+async function startChild(args: string[], script: string = BRIDGES.ours): Promise<{ child: ChildProcess; url: string }> {
+  const child = spawn(process.execPath, ['--import', 'tsx', script, ...args], { stdio: ['pipe', 'pipe', 'inherit'] });
   const url = await new Promise<string>((res, rej) => {
     let out = '';
     child.stdout!.setEncoding('utf8');
@@ -96,9 +178,10 @@ function pct(sorted: number[], p: number): number {
   return sorted[Math.min(sorted.length - 1, Math.floor((p / 100) * sorted.length))];
 }
 
-async function benchLatency(seconds = 5): Promise<void> {
+/** Latencies (ms) of one run of `bridge` at 1 kHz through a fresh pty, the first 500 samples not measured. */
+async function latencyRun(bridge: keyof typeof BRIDGES, seconds: number): Promise<{ lat: number[]; expected: number }> {
   const pair = await openPtyPair();
-  const { child, url } = await startChild(['serial', pair.a]);
+  const { child, url } = await startChild(['serial', pair.a], BRIDGES[bridge]);
   const fh = await fsp.open(pair.b, 'w');
   await fh.write(infoBytes());
   const ws = await connect(url);
@@ -120,7 +203,6 @@ async function benchLatency(seconds = 5): Promise<void> {
   while (i < total) {
     const due = Number(process.hrtime.bigint() - t0) / 1e6;
     while (i < total && i <= due) {
-      // Warm-up: the first 500 samples are not measured.
       const b = sampleBytes(i);
       if (i >= 500) sentAt.set(i & 0xffff, process.hrtime.bigint());
       await fh.write(b);
@@ -133,9 +215,52 @@ async function benchLatency(seconds = 5): Promise<void> {
   await fh.close();
   await stopChild(child);
   await pair.kill();
-  lat.sort((x, y) => x - y);
-  const expected = total - 500;
-  line(`serial→ws latency @1 kHz via socat pty: p50 ${pct(lat, 50).toFixed(2)} ms, p99 ${pct(lat, 99).toFixed(2)} ms, max ${lat[lat.length - 1].toFixed(2)} ms (${lat.length}/${expected} samples received; target p99 ≤ 5 ms)`);
+  return { lat, expected: total - 500 };
+}
+
+/** A child process spinning on one core (as the browser showing the page does on a user's machine). */
+function busyCore(): ChildProcess {
+  return spawn(process.execPath, ['-e', 'for (;;) {}'], { stdio: 'ignore' });
+}
+
+/**
+ * Ours and the bare bridge in interleaved runs (ours, bare, bare, ours, ...), so drifting load on
+ * a shared machine hits both alike; with one core kept busy unless `busy` is false.
+ */
+async function benchLatency(rounds = 3, seconds = 4, busy = true): Promise<void> {
+  const spinner = busy ? busyCore() : null;
+  const all: Record<keyof typeof BRIDGES, number[]> = { ours: [], bare: [] };
+  const runP99: Record<keyof typeof BRIDGES, number[]> = { ours: [], bare: [] };
+  const got: Record<keyof typeof BRIDGES, [number, number]> = { ours: [0, 0], bare: [0, 0] };
+  try {
+    for (let r = 0; r < rounds; r++) {
+      const order: Array<keyof typeof BRIDGES> = r % 2 === 0 ? ['ours', 'bare'] : ['bare', 'ours'];
+      for (const b of order) {
+        const { lat, expected } = await latencyRun(b, seconds);
+        all[b].push(...lat);
+        runP99[b].push(pct([...lat].sort((x, y) => x - y), 99));
+        got[b][0] += lat.length;
+        got[b][1] += expected;
+      }
+    }
+  } finally {
+    spinner?.kill('SIGKILL');
+  }
+  const stats = (b: keyof typeof BRIDGES): { p50: number; p99: number; max: number } => {
+    const l = all[b].sort((x, y) => x - y);
+    return { p50: pct(l, 50), p99: pct(l, 99), max: l[l.length - 1] };
+  };
+  const o = stats('ours');
+  const z = stats('bare');
+  const fmt = (n: string, s: { p50: number; p99: number; max: number }, g: [number, number]): string =>
+    `  ${n.padEnd(5)} p50 ${s.p50.toFixed(2)} ms, p99 ${s.p99.toFixed(2)} ms, max ${s.max.toFixed(2)} ms (${g[0]}/${g[1]} samples received)`;
+  line(`serial→ws latency @1 kHz via socat pty, ${rounds}×2 interleaved runs of ${seconds} s${busy ? ', one core kept busy' : ''}:`);
+  line(fmt('ours', o, got.ours));
+  line(fmt('bare', z, got.bare));
+  const med = (x: number[]): number => [...x].sort((p, q) => p - q)[Math.floor(x.length / 2)];
+  const runs = (b: keyof typeof BRIDGES): string => runP99[b].map((x) => x.toFixed(2)).join(', ');
+  line(`  p99 per run: ours ${runs('ours')} ms; bare ${runs('bare')} ms`);
+  line(`  p99 ours/bare ${(o.p99 / z.p99).toFixed(2)} (pooled), ${(med(runP99.ours) / med(runP99.bare)).toFixed(2)} (median run); p50 ours/bare ${(o.p50 / z.p50).toFixed(2)} (target p99 ratio ≤ 1.5; p99 ≤ 5 ms)`);
 }
 
 async function benchFanout(clients = 100, seconds = 5): Promise<void> {
@@ -170,7 +295,9 @@ async function benchFanout(clients = 100, seconds = 5): Promise<void> {
   line(`fan-out: ${clients} clients @100 Hz for ${seconds} s: ${received} messages (${(received / seconds / clients).toFixed(1)}/s per client), out of order ${outOfOrder}, max lag ${maxLag} frames`);
 }
 
+benchParse();
 benchDecode();
 benchFusion();
+benchVqfReference();
 await benchLatency();
 await benchFanout();
