@@ -1,5 +1,5 @@
 /** Start-up conditions of `serve`: a serial path that is not there yet, and a non-loopback listen address. */
-import { describe, it, expect } from 'vitest';
+import { beforeAll, describe, it, expect } from 'vitest';
 import { openPtyPair } from '../helpers/pty.js';
 import { runCli, EXIT_OK } from '../../server/src/cli/main.js';
 import { bufferIo } from '../cli/helpers.js';
@@ -8,6 +8,9 @@ import { startServe } from './serve-process.js';
 import { connectProbe, sourceIs } from './ws-probe.js';
 
 describe('serve: start-up conditions', () => {
+  // runCli loads `serve` lazily; load it here so the in-process tests below time the start, not the module transform.
+  beforeAll(() => import('../../server/src/cli/serve-command.js'), 60_000);
+
   it('--port PATH missing at start: waiting with a clear message, opens by itself when the path appears', async () => {
     const pair = await openPtyPair();
     await pair.kill();
