@@ -1,5 +1,5 @@
 /**
- * SIGTERM / SIGINT to `serve --port <pty>` while a recording started over the WebSocket runs:
+ * SIGTERM / SIGINT / SIGHUP to `serve --port <pty>` while a recording started over the WebSocket runs:
  * the dump is flushed and closed byte-exact, and the process exits 0.
  */
 import { describe, it, expect } from 'vitest';
@@ -10,7 +10,7 @@ import { startServe } from './serve-process.js';
 import { connectProbe, sourceIs } from './ws-probe.js';
 
 describe('serve: stopping while recording', () => {
-  for (const signal of ['SIGTERM', 'SIGINT'] as const) {
+  for (const signal of ['SIGTERM', 'SIGINT', 'SIGHUP'] as const) {
     it(`${signal}: the recording is flushed byte-exact and the process exits 0`, async () => {
       const pair = await openPtyPair();
       const serve = await startServe(['--port', pair.a]);

@@ -1,5 +1,5 @@
 import { describe, it, expect, beforeAll, afterAll } from 'vitest';
-import { mkdtempSync, mkdirSync, writeFileSync } from 'node:fs';
+import { mkdtempSync, mkdirSync, symlinkSync, writeFileSync } from 'node:fs';
 import { tmpdir } from 'node:os';
 import { join } from 'node:path';
 import { request } from 'node:http';
@@ -26,10 +26,31 @@ beforeAll(async () => {
   mkdirSync(join(web, 'js'));
   writeFileSync(join(web, 'js', 'app.js'), 'export {};');
   writeFileSync(join(web, 'style.css'), 'body{}');
+  // Links inside the served folder: one out of it, one within it.
+  const outside = mkdtempSync(join(tmpdir(), 'imu-outside-'));
+  writeFileSync(join(outside, 'secret.txt'), 'secret');
+  symlinkSync(join(outside, 'secret.txt'), join(web, 'leak.txt'));
+  symlinkSync(outside, join(web, 'leakdir'));
+  symlinkSync(join(web, 'style.css'), join(web, 'alias.css'));
   h = await startHttpServer({ host: '127.0.0.1', port: 0, webDir: web });
 });
 afterAll(async () => {
   await h.close();
+});
+
+describe('http server: edges', () => {
+  it('does not follow a symbolic link out of the served folder, but serves one that stays inside', async () => {
+    expect((await get('/leak.txt')).status).toBe(404);
+    expect((await get('/leakdir/secret.txt')).status).toBe(404);
+    const inside = await get('/alias.css');
+    expect(inside.status).toBe(200);
+    expect(inside.body).toBe('body{}');
+  });
+
+  it('compares the Host header case-insensitively (LOCALHOST is the page’s own host)', async () => {
+    expect((await get('/', 'GET', `LOCALHOST:${h.port}`)).status).toBe(200);
+    expect((await get('/', 'GET', `Evil.example:${h.port}`)).status).toBe(421);
+  });
 });
 
 describe('http server', () => {

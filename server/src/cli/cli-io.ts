@@ -18,7 +18,10 @@ export class UsageError extends Error {
   }
 }
 
-/** The io of the real process; the first SIGINT/SIGTERM resolves `interrupted`. */
+/** Signals that stop a long-running command cleanly (a closed terminal sends SIGHUP: the recording must survive it too). */
+const STOP_SIGNALS = ['SIGINT', 'SIGTERM', 'SIGHUP'] as const;
+
+/** The io of the real process; the first SIGINT/SIGTERM/SIGHUP resolves `interrupted`. */
 export function processIo(): CliIo {
   let stop: Promise<void> | null = null;
   return {
@@ -28,12 +31,10 @@ export function processIo(): CliIo {
     interrupted: () =>
       (stop ??= new Promise<void>((res) => {
         const done = (): void => {
-          process.off('SIGINT', done);
-          process.off('SIGTERM', done);
+          for (const sig of STOP_SIGNALS) process.off(sig, done);
           res();
         };
-        process.on('SIGINT', done);
-        process.on('SIGTERM', done);
+        for (const sig of STOP_SIGNALS) process.on(sig, done);
       })),
   };
 }

@@ -1,5 +1,5 @@
 /** `imu-bridge serve`: the tracker with its page, from a serial port, a replay or (with --auto) whatever is there. */
-import { existsSync } from 'node:fs';
+import { existsSync, statSync } from 'node:fs';
 import type { Command } from 'commander';
 import { ImuError } from '../errors.js';
 import type { ByteSource } from '../sources/byte-source.js';
@@ -125,9 +125,20 @@ async function serve(o: ServeOptions, io: CliIo): Promise<void> {
   printVrLink(vrViewUrls(bridge.http.host, bridge.http.port), io);
   await io.interrupted();
   io.err('stopping…');
-  await bridge.close();
-  for (const cleanup of cleanups) await cleanup();
+  const closing = (async () => {
+    await bridge.close();
+    for (const cleanup of cleanups) await cleanup();
+    return 'closed' as const;
+  })();
+  // A blocked open or read (a FIFO, a hung device) must not keep the process from exiting.
+  const deadline = new Promise<'timeout'>((res) => setTimeout(() => res('timeout'), SHUTDOWN_DEADLINE_MS).unref());
+  if ((await Promise.race([closing, deadline])) === 'timeout') {
+    throw new ImuError('IMU_ERR_TIMEOUT', `stopping took longer than ${SHUTDOWN_DEADLINE_MS / 1000} s (a blocked file or device); exiting anyway`);
+  }
 }
+
+/** How long `serve` waits for the source, recording and server to close on a stop signal, ms. */
+const SHUTDOWN_DEADLINE_MS = 5000;
 
 /** On a network bind: the VR view's URL(s) and a QR code of the first, for a phone in a viewer. */
 function printVrLink(urls: string[], io: CliIo): void {
@@ -136,10 +147,23 @@ function printVrLink(urls: string[], io: CliIo): void {
   io.out(qrTerminal(qrSymbol(urls[0]), io.isTTY));
 }
 
+/** `--replay` needs a regular, non-empty file: a FIFO would block the read (and the shutdown), a folder or an empty file replays nothing. */
+function checkReplayFile(path: string): void {
+  let st;
+  try {
+    st = statSync(path);
+  } catch {
+    throw new ImuError('IMU_ERR_FILE', `replay file '${path}' not found`, { path });
+  }
+  if (st.isDirectory()) throw new ImuError('IMU_ERR_FILE', `'${path}' is a folder, not a recording: give a .dump file (from \`imu-bridge record\` or the page's Record)`, { path });
+  if (!st.isFile()) throw new ImuError('IMU_ERR_FILE', `'${path}' is not a regular file (a FIFO or device): record it to a file first with \`imu-bridge record\``, { path });
+  if (st.size === 0) throw new ImuError('IMU_ERR_FILE', `'${path}' is empty: nothing to replay`, { path });
+}
+
 async function chooseSource(o: ServeOptions, speed: number, io: CliIo, cleanups: Array<() => Promise<void>>): Promise<ByteSource> {
   if (o.port !== undefined) return new SerialSource({ path: o.port });
   if (o.replay !== undefined) {
-    if (!existsSync(o.replay)) throw new ImuError('IMU_ERR_FILE', `replay file '${o.replay}' not found`, { path: o.replay });
+    checkReplayFile(o.replay);
     return new ReplaySource({ path: o.replay, loop: o.loop === true, speed });
   }
   if (o.simulate === 'teensy') {

@@ -22,8 +22,9 @@ export function defaultRecordingName(now: Date = new Date()): string {
 
 /** Throws `IMU_ERR_BAD_OPTION` unless `name` is a plain file name allowed for recordings. */
 export function checkRecordingName(name: string): void {
-  if (!RECORD_NAME_RE.test(name) || name.startsWith('.')) {
-    throw new ImuError('IMU_ERR_BAD_OPTION', `option 'name': '${name.slice(0, 70)}' is not a file name of 1..64 characters [A-Za-z0-9._-] not starting with '.'`, { option: 'name' });
+  // A leading '-' would read as an option to whatever shell tool the user runs on the file next.
+  if (!RECORD_NAME_RE.test(name) || name.startsWith('.') || name.startsWith('-')) {
+    throw new ImuError('IMU_ERR_BAD_OPTION', `option 'name': '${name.slice(0, 70)}' is not a file name of 1..64 characters [A-Za-z0-9._-] not starting with '.' or '-'`, { option: 'name' });
   }
 }
 
@@ -34,6 +35,8 @@ export function checkRecordingName(name: string): void {
 export class Recorder extends EventEmitter {
   readonly dir: string;
   private writer: DumpWriter | null = null;
+  /** A start whose file is being opened: a second start is refused, a stop or close waits for it. */
+  private opening: Promise<unknown> | null = null;
   private last: RecordingState = { active: false, path: null, bytes: 0 };
 
   constructor(dir: string) {
@@ -51,6 +54,7 @@ export class Recorder extends EventEmitter {
   async start(name: string = defaultRecordingName()): Promise<string> {
     checkRecordingName(name);
     if (this.writer !== null) throw new ImuError('IMU_ERR_RECORDING', `already recording to ${this.writer.path}`);
+    if (this.opening !== null) throw new ImuError('IMU_ERR_RECORDING', 'a recording is already starting');
     const path = join(this.dir, name);
     try {
       mkdirSync(this.dir, { recursive: true });
@@ -58,10 +62,14 @@ export class Recorder extends EventEmitter {
       throw this.failed(new ImuError('IMU_ERR_RECORDING', `cannot create recording folder ${this.dir}: ${(err as Error).message}`, { path: this.dir }));
     }
     let w: DumpWriter;
+    const opening = DumpWriter.open(path);
+    this.opening = opening;
     try {
-      w = await DumpWriter.open(path);
+      w = await opening;
     } catch (err) {
       throw this.failed(err as ImuError);
+    } finally {
+      this.opening = null;
     }
     w.on('error', (err: ImuError) => {
       if (this.writer !== w) return;
@@ -81,6 +89,7 @@ export class Recorder extends EventEmitter {
 
   /** Flushes and closes; resolves with path and bytes on disk. `IMU_ERR_RECORDING` when none runs. */
   async stop(): Promise<{ path: string; bytes: number }> {
+    if (this.opening !== null) await this.opening.catch(() => undefined);
     const w = this.writer;
     if (w === null) throw new ImuError('IMU_ERR_RECORDING', 'not recording');
     this.writer = null;
@@ -93,6 +102,7 @@ export class Recorder extends EventEmitter {
 
   /** Stops if recording (shutdown path); resolves with what was closed, null if none or it failed. Never throws. */
   async close(): Promise<{ path: string; bytes: number } | null> {
+    if (this.opening !== null) await this.opening.catch(() => undefined);
     if (this.writer === null) return null;
     return this.stop().catch(() => null);
   }

@@ -101,7 +101,7 @@ async function handleRequest(
   mounts: StaticMount[],
   jsonRoutes: Readonly<Record<string, (h: HttpServerHandle) => unknown>>,
 ): Promise<void> {
-  if (isLoopbackHost(h.host) && !h.hostNames.includes(req.headers.host ?? '')) {
+  if (isLoopbackHost(h.host) && !h.hostNames.includes((req.headers.host ?? '').toLowerCase())) {
     // DNS-rebinding guard: a loopback server only answers to its own names.
     sendError(res, h, 421, 'wrong host');
     return;

@@ -1,4 +1,5 @@
 /** Maps request paths to files under a few fixed folders, refusing anything that could escape them. */
+import { realpathSync } from 'node:fs';
 import { extname, join, resolve, sep } from 'node:path';
 
 /** A URL prefix served from one folder, e.g. `/vendor/uplot/` → `node_modules/uplot/dist`. */
@@ -38,7 +39,8 @@ export function mimeTypeFor(file: string): string {
 /**
  * Resolves a request path (without query) to a file inside one of `mounts`, longest prefix first.
  * Returns null for anything suspicious: bad percent-encoding, NUL, backslash, `..` or `.` segments
- * (raw or encoded), empty segments, or a result outside the mount's folder.
+ * (raw or encoded), empty segments, or a result outside the mount's folder (also through a
+ * symbolic link inside it).
  */
 export function resolveStaticPath(urlPath: string, mounts: readonly StaticMount[]): string | null {
   if (!urlPath.startsWith('/') || urlPath.length > 1024) return null;
@@ -61,7 +63,24 @@ export function resolveStaticPath(urlPath: string, mounts: readonly StaticMount[
   const root = resolve(mount.dir);
   const file = resolve(join(root, ...segments));
   if (!file.startsWith(root + sep)) return null;
-  return file;
+  return insideRealRoot(file, root) ? file : null;
+}
+
+/** False when a symbolic link inside the folder leads out of it; a missing file passes (the caller answers 404). */
+function insideRealRoot(file: string, root: string): boolean {
+  let real: string;
+  try {
+    real = realpathSync(file);
+  } catch {
+    return true;
+  }
+  let realRoot: string;
+  try {
+    realRoot = realpathSync(root);
+  } catch {
+    return false;
+  }
+  return real.startsWith(realRoot + sep);
 }
 
 function safeDecode(s: string): string | null {

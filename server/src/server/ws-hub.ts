@@ -139,7 +139,7 @@ export class WsHub {
       refuse(socket, 404, 'Not Found');
       return;
     }
-    if (isLoopbackHost(this.http.host) && !this.http.hostNames.includes(req.headers.host ?? '')) {
+    if (isLoopbackHost(this.http.host) && !this.http.hostNames.includes((req.headers.host ?? '').toLowerCase())) {
       refuse(socket, 421, 'Misdirected Request');
       return;
     }
