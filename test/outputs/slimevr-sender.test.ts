@@ -6,6 +6,7 @@ import type { OrientationOutput, OrientationUpdate } from '../../server/src/pipe
 import { SyntheticSource } from '../../server/src/sources/synthetic-source.js';
 import { quatFromAxisAngle, quatMultiply, quatRotate, type Quat } from '../../server/src/math/quat.js';
 import { startFakeSlimeVrServer } from '../helpers/fake-slimevr-server.js';
+import { FakeClock } from '../helpers/fake-clock.js';
 
 const silentSink: MessageSink = { broadcastDroppable: () => undefined, broadcast: () => undefined, clientCount: 0, droppedMessages: 0 };
 const until = async (cond: () => boolean, ms = 5000): Promise<void> => {
@@ -71,21 +72,29 @@ describe('SlimeVrSender against a SlimeVR server', () => {
     expect(sender.status()).toMatchObject({ kind: 'slimevr', state: 'streaming' });
   });
 
-  it('handshakes again when the server goes quiet (restarted), and keeps retrying while nobody listens', async () => {
+  it('handshakes again exactly when the server has been quiet for serverTimeoutMs, retrying every retryMs', async () => {
     const server = await startFakeSlimeVrServer();
     onTestFinished(() => server.close());
-    const sender = new SlimeVrSender({ port: server.port, retryMs: 50, serverTimeoutMs: 300 });
+    const clock = new FakeClock();
+    const sender = new SlimeVrSender({ port: server.port, retryMs: 1000, serverTimeoutMs: 5000, clock });
     onTestFinished(() => sender.close());
     const u: OrientationUpdate = { seq: 0, tUs: 0, hostMs: 0, q: [1, 0, 0, 0], rate: [0, 0, 0], qOut: [1, 0, 0, 0], predictMs: 0 };
-    const pump = setInterval(() => sender.update(u), 5);
-    onTestFinished(() => clearInterval(pump));
+    // The first handshake goes out at once; the real server's answers arrive over loopback.
     await until(() => sender.connectionState === 'streaming');
+    expect(server.handshakes).toHaveLength(1);
+    sender.update(u);
+    await until(() => server.rotations.length === 1);
     server.mute(true);
-    await until(() => sender.connectionState === 'handshake');
-    const before = server.handshakes.length;
+    clock.advance(5000); // heard at t = 0: not yet more than 5000 ms of silence
+    expect(sender.connectionState).toBe('streaming');
+    clock.advance(250); // the next poll sees 5250 ms of silence
+    expect(sender.connectionState).toBe('handshake');
+    expect(sender.status().lastError).toMatch(/no answer from the SlimeVR server for 5000 ms/);
     server.mute(false);
-    await until(() => sender.connectionState === 'streaming' && server.handshakes.length > before);
-    expect(String(sender.status().lastError ?? '')).toBe('');
+    clock.advance(1000); // a handshake is due retryMs after the last datagram sent
+    await until(() => sender.connectionState === 'streaming');
+    expect(server.handshakes).toHaveLength(2);
+    expect(sender.status().lastError).toBeNull();
   });
 
   it('refuses bad options naming them', () => {

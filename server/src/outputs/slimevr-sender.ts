@@ -7,6 +7,7 @@
 import { createHash } from 'node:crypto';
 import { createSocket, type Socket } from 'node:dgram';
 import { isIP } from 'node:net';
+import { systemClock, type Clock, type TimerHandle } from '../clock.js';
 import { checkOption } from '../errors.js';
 import { quatIsFinite, quatMultiply, type Quat } from '../math/quat.js';
 import type { OrientationOutput, OrientationUpdate } from '../pipeline/orientation-output.js';
@@ -15,19 +16,6 @@ import {
   encodeHandshake, encodeHeartbeat, encodePong, encodeRotation, encodeSensorInfo, parseServerPacket,
   SLIME_DEFAULT_PORT, SLIME_IMU_MPU9250, SLIME_POSITIONS, SLIME_ROTATION_BYTES, type SlimePosition,
 } from './slimevr-packets.js';
-
-/** A clock for the sender's retries and timeouts (tests pass a fake one). */
-export interface SenderClock {
-  now(): number;
-  setInterval(fn: () => void, ms: number): unknown;
-  clearInterval(handle: unknown): void;
-}
-
-const REAL_CLOCK: SenderClock = {
-  now: () => performance.now(),
-  setInterval: (fn, ms) => setInterval(fn, ms),
-  clearInterval: (h) => clearInterval(h as NodeJS.Timeout),
-};
 
 /** Options of {@link SlimeVrSender}. */
 export interface SlimeVrSenderOptions {
@@ -47,8 +35,8 @@ export interface SlimeVrSenderOptions {
   retryMs?: number;
   /** Silence from the server after which the connection starts over, ms. Default 5000. */
   serverTimeoutMs?: number;
-  /** Clock. Default the process clock. */
-  clock?: SenderClock;
+  /** Clock of the retries and the server timeout. Default the process clock. */
+  clock?: Clock;
 }
 
 /** Defaults of {@link SlimeVrSenderOptions}. */
@@ -85,9 +73,9 @@ export class SlimeVrSender implements OrientationOutput {
   errors = 0;
   private state: SlimeVrState = 'handshake';
   private readonly o: Required<Omit<SlimeVrSenderOptions, 'clock'>>;
-  private readonly clock: SenderClock;
+  private readonly clock: Clock;
   private readonly socket: Socket;
-  private readonly timer: unknown;
+  private readonly timer: TimerHandle;
   private packetNumber = 0;
   private lastHeardMs = 0;
   private lastSentMs = -Infinity;
@@ -110,7 +98,7 @@ export class SlimeVrSender implements OrientationOutput {
     this.host = o.host;
     this.port = o.port;
     this.mac = macFromName(o.deviceName);
-    this.clock = clock ?? REAL_CLOCK;
+    this.clock = clock ?? systemClock;
     this.socket = createSocket(isIP(o.host) === 6 ? 'udp6' : 'udp4');
     this.socket.on('error', (err) => this.noteError(err));
     this.socket.on('message', (b) => this.receive(b));
