@@ -29,6 +29,15 @@ export type ImuErrorCode =
   | 'IMU_ERR_TIME_JUMP'
   | 'IMU_ERR_COURSE_MODE'
   | 'IMU_ERR_NOT_COURSE_BOARD'
+  // Device link (pipeline/device-link.ts, protocol): what the device says and how it answers.
+  | 'IMU_ERR_DUPLICATE'
+  | 'IMU_ERR_PROTOCOL_VERSION'
+  | 'IMU_ERR_I2C'
+  | 'IMU_ERR_OVERRUN'
+  | 'IMU_ERR_CLIPPED'
+  | 'IMU_ERR_DEVICE_WRITE'
+  | 'IMU_ERR_DEVICE_NO_REPLY'
+  | 'IMU_ERR_DEVICE_REFUSED'
   // Page-side (web/js/ws-client.js): a command could not reach the bridge or got no reply.
   | 'IMU_ERR_DISCONNECTED'
   | 'IMU_ERR_TIMEOUT'

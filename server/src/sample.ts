@@ -19,4 +19,23 @@ export interface ImuSample {
   mag: Vec3 | null;
   /** Device flags of the frame (protocol `flags` byte), 0 for trials. */
   flags: number;
+  /**
+   * Axes read at full scale (`CLIP_*` bits): the true value may be beyond, so the reading is a bound,
+   * not a measurement. Absent or 0 when nothing clipped (trials, text streams).
+   */
+  clip?: number;
 }
+
+/** `ImuSample.clip` bits: accelerometer x, y, z at full scale. */
+export const CLIP_ACC_X = 0x01;
+export const CLIP_ACC_Y = 0x02;
+export const CLIP_ACC_Z = 0x04;
+/** `ImuSample.clip` bits: gyroscope x, y, z at full scale. */
+export const CLIP_GYR_X = 0x08;
+export const CLIP_GYR_Y = 0x10;
+export const CLIP_GYR_Z = 0x20;
+/** Any accelerometer / gyroscope axis clipped. */
+export const CLIP_ACC = CLIP_ACC_X | CLIP_ACC_Y | CLIP_ACC_Z;
+export const CLIP_GYR = CLIP_GYR_X | CLIP_GYR_Y | CLIP_GYR_Z;
+/** A raw i16 count at or beyond this magnitude is taken as full scale (the chip saturates at ±32767/−32768). */
+export const CLIP_COUNT = 32767;

@@ -1,3 +1,4 @@
+import { DEVICE_DEFAULT_ACCEL_FS_G, DEVICE_DEFAULT_GYRO_FS_DPS } from '../../server/src/protocol/frames.js';
 import { describe, it, expect } from 'vitest';
 import { synthDump, synthInfoFrame } from '../../server/src/dataset/synth-dump.js';
 import { readTrial, type Trial } from '../../server/src/dataset/trial-reader.js';
@@ -51,7 +52,7 @@ describe('synthDump', () => {
     expect(dump.subarray(1, 1 + encodeDeviceFrame(info).length).equals(encodeDeviceFrame(info))).toBe(true);
     const fs = frames(dump);
     expect(fs.map((f) => f.kind)).toEqual(['info', ...Array(10).fill('sample')]);
-    expect(info).toMatchObject({ gyroFsDps: 2000, accelFsG: 16, rateHz: 100, asa: [128, 128, 128], whoAmI: 0x71 });
+    expect(info).toMatchObject({ gyroFsDps: DEVICE_DEFAULT_GYRO_FS_DPS, accelFsG: DEVICE_DEFAULT_ACCEL_FS_G, rateHz: 100, asa: [128, 128, 128], whoAmI: 0x71 });
   });
 
   it('repeats the info frame every second of device time', () => {
@@ -69,7 +70,7 @@ describe('synthDump', () => {
     expect(samples.length).toBe(trial.length);
     expect(counters).toMatchObject({ no_info: 0, bad_values: 0, crc_errors: 0, lost: 0 });
     const gQ = ((2000 / 32768) * Math.PI) / 180 / 2 + 1e-12;
-    const aQ = ((16 / 32768) * 9.80665) / 2 + 1e-12;
+    const aQ = ((DEVICE_DEFAULT_ACCEL_FS_G / 32768) * 9.80665) / 2 + 1e-12;
     const mQ = (0.15 * (1 + (180 - 128) / 256)) / 2 + 1e-9;
     // Worst errors over the trial, then one expect each (per-row expects are slow).
     let magNew = 0, badMeta = 0, badMagPresence = 0, eG = 0, eA = 0, eM = 0, eT = 0;

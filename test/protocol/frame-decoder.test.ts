@@ -47,6 +47,7 @@ describe('FrameDecoderCore', () => {
       bad_frames: 0,
       lost: 0,
       resets: 0,
+      duplicates: 0,
     });
   });
 
@@ -139,10 +140,11 @@ describe('FrameDecoderCore', () => {
   });
 
   it('counts sequence gaps as lost, modulo 65536, and the wrap 65535 → 0 as no loss', () => {
-    const seqs = [65533, 65534, 65535, 0, 1, 5, 6];
+    // Unwrapped indices: makeSample(65536) is seq 0 with the device clock still running forward.
+    const seqs = [65533, 65534, 65535, 65536, 65537, 65541, 65542];
     const { core } = decodeAll([wireOf(seqs.map((s) => makeSample(s)))]);
     expect(core.counters).toMatchObject({ samples: 7, lost: 3, resets: 0 });
-    const across = decodeAll([wireOf([makeSample(65534), makeInfo(), makeSample(2)])]);
+    const across = decodeAll([wireOf([makeSample(65534), makeInfo(), makeSample(65538)])]);
     expect(across.core.counters).toMatchObject({ lost: 3, resets: 0 });
   });
 
@@ -155,6 +157,27 @@ describe('FrameDecoderCore', () => {
     // A periodic info frame between consecutive samples changes nothing.
     const periodic = decodeAll([wireOf([...samples(40000, 3), makeInfo(), ...samples(40003, 3)])]);
     expect(periodic.core.counters).toMatchObject({ lost: 0, resets: 0 });
+  });
+
+  it('reads a reset just before the wrap (a short forward seq step, device clock restarted) as a reset', () => {
+    // The device ran to seq 65530 (t 65.53 s), rebooted and starts at seq 0 with micros() near 0.
+    const nearWrap = decodeAll([wireOf([...samples(65528, 3), makeInfo(), makeSample(0, { tUs: 1_200_000 }), makeSample(1, { tUs: 1_201_000 })])]);
+    expect(nearWrap.core.counters).toMatchObject({ lost: 0, resets: 1, samples: 5 });
+    expect(nearWrap.warnings.map((w) => w.code)).toEqual(['IMU_ERR_DEVICE_RESET']);
+    // The same seq step with the clock going on is the wrap with 5 samples lost.
+    const wrap = decodeAll([wireOf([...samples(65528, 3), makeInfo(), makeSample(65536)])]);
+    expect(wrap.core.counters).toMatchObject({ lost: 5, resets: 0 });
+    // The u32 device clock wrapping at the same time is no reset either.
+    const both = decodeAll([wireOf([makeSample(65535, { tUs: 0xffffff00 }), makeSample(65536, { tUs: 0x00000300 })])]);
+    expect(both.core.counters).toMatchObject({ lost: 0, resets: 0 });
+  });
+
+  it('drops a frame whose seq repeats the previous one as a duplicate, not a reset', () => {
+    const twice = samples(65534, 4).flatMap((f) => [f, f]);
+    const { frames, warnings, core } = decodeAll([wireOf([makeInfo(), makeInfo(), ...twice])]);
+    expect(frames.filter((f) => f.kind === 'sample')).toEqual(samples(65534, 4));
+    expect(core.counters).toMatchObject({ samples: 4, duplicates: 4, lost: 0, resets: 0 });
+    expect(new Set(warnings.map((w) => w.code))).toEqual(new Set(['IMU_ERR_DUPLICATE']));
   });
 
   it('decodes host commands with parseCommandPayload (device side)', () => {

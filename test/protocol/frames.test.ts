@@ -42,6 +42,17 @@ describe('frame payloads', () => {
     );
   });
 
+  it('reads only the fixed prefix (type, protocol, fw) of an info frame of an unknown protocol version, whatever its length', () => {
+    for (const len of [5, 24, 40]) {
+      const p = new Uint8Array(len);
+      p.set([0x02, 9, 2, 5, 1]);
+      expect(parse(p)).toEqual({ kind: 'info_unknown', protocol: 9, fw: [2, 5, 1], length: len });
+    }
+    // A known version with a wrong length is still a bad frame, and a too-short info is too.
+    expect(parse(buildDevicePayload(makeInfo()).subarray(0, 20))).toBe('IMU_ERR_BAD_LENGTH');
+    expect(parse(Uint8Array.of(0x02, 9, 1))).toBe('IMU_ERR_BAD_LENGTH');
+  });
+
   it('round-trips every device frame kind', () => {
     const frames: DeviceFrame[] = [
       makeSample(65535),

@@ -31,7 +31,7 @@ export function makeSample(seq: number, over: Partial<SampleFrame> = {}): Sample
     flags: 1,
     seq: s,
     tUs: (seq * 1000) >>> 0,
-    acc: [s - 32768, 8192, -1],
+    acc: [(s % 30000) - 15000, 8192, -1],
     gyr: [16, -16, (s * 7) & 0x7fff],
     mag: [100, -200, 300],
     ...over,

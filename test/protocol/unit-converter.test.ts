@@ -1,7 +1,7 @@
 import { describe, it, expect } from 'vitest';
-import { UnitConverter, type ConverterWarning } from '../../server/src/protocol/unit-converter.js';
-import { FLAG_MAG_NEW, FLAG_MAG_OVERFLOW, STATUS_MAG_16BIT, STATUS_MAG_PRESENT } from '../../server/src/protocol/frames.js';
-import type { ImuSample } from '../../server/src/sample.js';
+import { MAX_HELD_SAMPLES, UnitConverter, type ConverterWarning } from '../../server/src/protocol/unit-converter.js';
+import { FLAG_I2C_ERROR, FLAG_MAG_NEW, FLAG_MAG_OVERFLOW, FLAG_OVERRUN, STATUS_MAG_16BIT, STATUS_MAG_PRESENT, type DeviceFrame } from '../../server/src/protocol/frames.js';
+import { CLIP_ACC_Z, CLIP_GYR_X, type ImuSample } from '../../server/src/sample.js';
 import { makeInfo, makeSample } from './make-frames.js';
 
 const DEG = Math.PI / 180;
@@ -144,5 +144,74 @@ describe('UnitConverter', () => {
 
   it('validates its options', () => {
     expect(() => new UnitConverter({ maxDt: 0 })).toThrow(expect.objectContaining({ code: 'IMU_ERR_BAD_OPTION' }));
+  });
+
+  describe('push (the stream form of the bridge and the offline tools)', () => {
+    const run = (frames: DeviceFrame[]): { out: ImuSample[]; conv: UnitConverter; warnings: ConverterWarning[] } => {
+      const { conv, warnings } = converter();
+      const out: ImuSample[] = [];
+      for (const f of frames) conv.push(f, (s) => out.push({ ...s, acc: [...s.acc], gyr: [...s.gyr] }));
+      return { out, conv, warnings };
+    };
+
+    it('holds samples before the first info frame and converts them with it, in order', () => {
+      const { out, conv, warnings } = run([makeSample(0), makeSample(1), makeInfo({ accelFsG: 16 }), makeSample(2)]);
+      expect(out.map((s) => s.seq)).toEqual([0, 1, 2]);
+      expect(out[0].acc[1]).toBeCloseTo((8192 / 2048) * G, 12); // ±16 g: 2048 LSB per g
+      expect(conv.counters).toMatchObject({ held: 2, converted: 3, no_info: 0 });
+      expect(warnings).toEqual([]);
+    });
+
+    it('holds at most MAX_HELD_SAMPLES; the oldest beyond are dropped and counted', () => {
+      const frames: DeviceFrame[] = Array.from({ length: MAX_HELD_SAMPLES + 5 }, (_, i) => makeSample(i));
+      const { out, conv } = run([...frames, makeInfo()]);
+      expect(out).toHaveLength(MAX_HELD_SAMPLES);
+      expect(out[0].seq).toBe(5);
+      expect(conv.counters).toMatchObject({ held: MAX_HELD_SAMPLES, no_info: 5 });
+    });
+
+    it('holds again after expectInfo (a reopened port) until the next info frame', () => {
+      const { conv } = converter();
+      const seqs: number[] = [];
+      conv.push(makeInfo(), () => undefined);
+      conv.expectInfo();
+      expect(conv.push(makeSample(0), (s) => seqs.push(s.seq))).toBe('held');
+      conv.push(makeInfo(), (s) => seqs.push(s.seq));
+      expect(seqs).toEqual([0]);
+    });
+
+    it('converts nothing after an info frame of an unknown protocol version, and again after a known one', () => {
+      const { out, conv, warnings } = run([
+        makeSample(0),
+        { kind: 'info_unknown', protocol: 7, fw: [3, 0, 0], length: 30 },
+        makeSample(1),
+        makeInfo(),
+        makeSample(2),
+      ]);
+      expect(out.map((s) => s.seq)).toEqual([2]);
+      expect(conv.counters).toMatchObject({ unsupported: 2, converted: 1 });
+      expect(conv.unsupportedInfo).toBeNull();
+      expect(warnings.map((w) => w.code)).toEqual(['IMU_ERR_PROTOCOL_VERSION']);
+    });
+
+    it('skips I2C_ERROR samples (stale values) so the next dt spans the gap; counts OVERRUN flags', () => {
+      const { out, conv, warnings } = run([makeInfo(), makeSample(0), makeSample(1, { flags: FLAG_I2C_ERROR }), makeSample(2, { flags: FLAG_OVERRUN })]);
+      expect(out.map((s) => s.seq)).toEqual([0, 2]);
+      expect(out[1].dt).toBeCloseTo(0.002, 9);
+      expect(conv.counters).toMatchObject({ i2c_errors: 1, overrun_flags: 1, converted: 2 });
+      expect(warnings.map((w) => w.code)).toEqual(['IMU_ERR_I2C', 'IMU_ERR_OVERRUN']);
+    });
+
+    it('marks axes at full scale per axis and warns once per clipped run', () => {
+      const { out, conv, warnings } = run([
+        makeInfo(),
+        makeSample(0, { acc: [0, 0, 32767], gyr: [-32768, 0, 0] }),
+        makeSample(1, { acc: [0, 0, 32767] }),
+        makeSample(2, { acc: [0, 0, 32766] }),
+      ]);
+      expect(out.map((s) => s.clip)).toEqual([CLIP_ACC_Z | CLIP_GYR_X, CLIP_ACC_Z, 0]);
+      expect(conv.counters.clipped).toBe(2);
+      expect(warnings.map((w) => w.code)).toEqual(['IMU_ERR_CLIPPED']);
+    });
   });
 });

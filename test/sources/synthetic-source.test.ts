@@ -34,7 +34,7 @@ describe('SyntheticSource', () => {
     const { frames, samples, decoder } = decode(src.generate(2.5));
     expect(frames[0].kind).toBe('info');
     const info = frames[0] as InfoFrame;
-    expect(info).toMatchObject({ rateHz: 1000, gyroFsDps: 2000, accelFsG: 4, protocol: 1, whoAmI: 0x71 });
+    expect(info).toMatchObject({ rateHz: 1000, gyroFsDps: 2000, accelFsG: 16, protocol: 1, whoAmI: 0x71 }); // the firmware's defaults
     expect(frames.filter((f) => f.kind === 'info').length).toBe(3); // t = 0, 1, 2 s
     expect(samples.length).toBe(2501);
     expect(decoder.counters).toMatchObject({ crc_errors: 0, resyncs: 0, bad_frames: 0, lost: 0, resets: 0 });

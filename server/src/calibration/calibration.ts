@@ -51,7 +51,7 @@ const magBuffers = new WeakMap<ImuSample, Vec3>();
 
 /**
  * `sample` with `cal` applied, into `out` (may be `sample` itself; allocation-free once `out` has
- * been used). Units as in ImuSample; seq, times and flags are copied.
+ * been used). Units as in ImuSample; seq, times, flags and clip bits are copied.
  */
 export function applyCalibration(sample: Readonly<ImuSample>, cal: Readonly<DeviceCalibration>, out?: ImuSample): ImuSample {
   const o: ImuSample = out ?? { seq: 0, tUs: 0, t: 0, dt: 0, gyr: [0, 0, 0], acc: [0, 0, 0], mag: null, flags: 0 };
@@ -60,6 +60,7 @@ export function applyCalibration(sample: Readonly<ImuSample>, cal: Readonly<Devi
   o.t = sample.t;
   o.dt = sample.dt;
   o.flags = sample.flags;
+  o.clip = sample.clip ?? 0;
   const g = sample.gyr, a = sample.acc, m = sample.mag;
   o.gyr[0] = g[0] - cal.gyroBias[0];
   o.gyr[1] = g[1] - cal.gyroBias[1];

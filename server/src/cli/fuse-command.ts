@@ -5,6 +5,7 @@ import { ImuError } from '../errors.js';
 import { DEFAULT_FILTER_NAME, listFilters } from '../fusion/filter-registry.js';
 import { loadSeries, runFilter, runOffline, type SampleSeries } from './sample-series.js';
 import { UsageError, type CliIo } from './cli-io.js';
+import type { SessionCounters } from '../pipeline/device-session.js';
 
 /** The CSV text of estimates `quats` (4·n) at the series' times. */
 export function estimatesCsv(s: SampleSeries, quats: Float64Array): string {
@@ -14,6 +15,15 @@ export function estimatesCsv(s: SampleSeries, quats: Float64Array): string {
     lines.push(`${s.t[i].toFixed(6)},${quats[k].toFixed(9)},${quats[k + 1].toFixed(9)},${quats[k + 2].toFixed(9)},${quats[k + 3].toFixed(9)}`);
   }
   return lines.join('\n') + '\n';
+}
+
+/** One line of what the decoder and converter did with a dump (every counter, zeros included). */
+export function dumpSummary(c: SessionCounters): string {
+  return (
+    `dump: ${c.samples} sample frames; duplicates ${c.duplicates}, lost ${c.lost}, resets ${c.resets}, ` +
+    `i2c_errors ${c.i2c_errors}, overrun_flags ${c.overrun_flags}, clipped ${c.clipped}, held ${c.held}, no_info ${c.no_info}, ` +
+    `unsupported ${c.unsupported}, crc_errors ${c.crc_errors}, resyncs ${c.resyncs}, bad_frames ${c.bad_frames}`
+  );
 }
 
 /** Checks a `--filter` value against the registry. */
@@ -42,7 +52,7 @@ export function registerFuseCommand(program: Command, io: CliIo): void {
     .action((input: string, o: { out: string; filter: string; mag: boolean; offline?: boolean }, cmd: Command) => {
       checkFilterName(o.filter);
       warnIgnoredFilter(cmd, o.offline === true, io);
-      const { series } = loadSeries(input);
+      const { series, counters } = loadSeries(input);
       const quats = o.offline === true ? runOffline(series, o.mag) : runFilter(series, { filter: o.filter, useMag: o.mag }).quats;
       try {
         writeFileSync(o.out, estimatesCsv(series, quats));
@@ -50,5 +60,6 @@ export function registerFuseCommand(program: Command, io: CliIo): void {
         throw new ImuError('IMU_ERR_FILE', `cannot write '${o.out}': ${(err as Error).message}`, { path: o.out });
       }
       io.out(`${o.out}: ${series.n} estimates (${o.offline === true ? 'offline smoother' : o.filter}${o.mag ? '' : ', no mag'})`);
+      if (counters !== null) io.out(dumpSummary(counters));
     });
 }

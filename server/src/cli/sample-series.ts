@@ -4,7 +4,8 @@ import { ImuError } from '../errors.js';
 import type { Quat } from '../math/quat.js';
 import type { Vec3 } from '../math/vec3.js';
 import { readTrial, type Trial } from '../dataset/trial-reader.js';
-import { DeviceSession } from '../pipeline/device-session.js';
+import { DeviceSession, type SessionCounters } from '../pipeline/device-session.js';
+import { ClipGuard, type ClipPolicy } from '../pipeline/clip-guard.js';
 import { createFilter } from '../fusion/filter-registry.js';
 import { smoothOffline } from '../fusion/offline-smoother.js';
 
@@ -18,6 +19,8 @@ export interface SampleSeries {
   gyr: Float64Array;
   acc: Float64Array;
   mag: Float64Array;
+  /** `ImuSample.clip` bits per sample (0 for trials). */
+  clip: Uint8Array;
 }
 
 /** A trial as a series; like the firmware, mag is only given on rows where it changed. */
@@ -41,6 +44,11 @@ const DUMP_CHUNK = 4096;
 
 /** A raw dump decoded as the live bridge decodes it (DeviceSession: stream detection, decoder, converter, device resets). */
 export function seriesFromDump(buf: Uint8Array): SampleSeries {
+  return seriesAndCountersFromDump(buf).series;
+}
+
+/** A raw dump as a series, with the session's counters (for `fuse`'s summary). */
+export function seriesAndCountersFromDump(buf: Uint8Array): { series: SampleSeries; counters: SessionCounters } {
   // Capacity grows by doubling; a sample frame is ~30 wire bytes, so this rarely regrows.
   let s = alloc(Math.max(16, Math.ceil(buf.length / 30)));
   let n = 0;
@@ -49,6 +57,7 @@ export function seriesFromDump(buf: Uint8Array): SampleSeries {
       if (n === s.n) s = grow(s, 2 * s.n);
       s.t[n] = x.t;
       s.dt[n] = x.dt;
+      s.clip[n] = x.clip ?? 0;
       const k = 3 * n;
       const m = x.mag;
       for (let c = 0; c < 3; c++) {
@@ -66,7 +75,7 @@ export function seriesFromDump(buf: Uint8Array): SampleSeries {
   });
   // In reads of a serial port's size: the stream detector probes each chunk both ways until it knows.
   for (let i = 0; i < buf.length; i += DUMP_CHUNK) session.push(buf.subarray(i, Math.min(buf.length, i + DUMP_CHUNK)));
-  return grow(s, n);
+  return { series: grow(s, n), counters: session.counters() };
 }
 
 /** True for `.csv` / `.csv.gz` names (trials); everything else is read as a dump. */
@@ -74,11 +83,11 @@ export function isTrialPath(path: string): boolean {
   return /\.csv(\.gz)?$/i.test(path);
 }
 
-/** Loads a dump or a trial; `IMU_ERR_FILE` when unreadable. */
-export function loadSeries(path: string): { series: SampleSeries; trial: Trial | null } {
+/** Loads a dump or a trial (with the dump's counters); `IMU_ERR_FILE` when unreadable. */
+export function loadSeries(path: string): { series: SampleSeries; trial: Trial | null; counters: SessionCounters | null } {
   if (isTrialPath(path)) {
     const trial = readTrial(path);
-    return { series: seriesFromTrial(trial), trial };
+    return { series: seriesFromTrial(trial), trial, counters: null };
   }
   let buf: Buffer;
   try {
@@ -86,7 +95,7 @@ export function loadSeries(path: string): { series: SampleSeries; trial: Trial |
   } catch (err) {
     throw new ImuError('IMU_ERR_FILE', `cannot read dump '${path}': ${(err as Error).message}`, { path });
   }
-  return { series: seriesFromDump(buf), trial: null };
+  return { ...seriesAndCountersFromDump(buf), trial: null };
 }
 
 /** Result of a filter run: one estimate per sample. */
@@ -98,7 +107,7 @@ export interface FilterRun {
 }
 
 /** Runs `filter` (registry name) over the series; `onProgress(i)` every 1000 samples. */
-export function runFilter(s: SampleSeries, opts: { filter: string; useMag: boolean; params?: object }, onProgress?: (i: number) => void): FilterRun {
+export function runFilter(s: SampleSeries, opts: { filter: string; useMag: boolean; params?: object; clipPolicy?: ClipPolicy }, onProgress?: (i: number) => void): FilterRun {
   const f = createFilter(opts.filter, opts.params);
   const quats = new Float64Array(4 * s.n);
   const rates = new Float64Array(3 * s.n);
@@ -107,6 +116,7 @@ export function runFilter(s: SampleSeries, opts: { filter: string; useMag: boole
   const m: Vec3 = [0, 0, 0];
   const q: Quat = [1, 0, 0, 0];
   const r: Vec3 = [0, 0, 0];
+  const guard = new ClipGuard(opts.clipPolicy ?? 'withhold');
   for (let i = 0; i < s.n; i++) {
     const k = 3 * i;
     for (let c = 0; c < 3; c++) {
@@ -114,7 +124,7 @@ export function runFilter(s: SampleSeries, opts: { filter: string; useMag: boole
       a[c] = s.acc[k + c];
       m[c] = s.mag[k + c];
     }
-    f.update(g, a, opts.useMag && !Number.isNaN(m[0]) ? m : null, s.dt[i]);
+    guard.update(f, g, a, opts.useMag && !Number.isNaN(m[0]) ? m : null, s.dt[i], s.clip[i]);
     f.getQuat(q);
     f.getRate(r);
     quats.set(q, 4 * i);
@@ -145,9 +155,10 @@ function grow(s: SampleSeries, n: number): SampleSeries {
   r.gyr.set(s.gyr.subarray(0, 3 * m));
   r.acc.set(s.acc.subarray(0, 3 * m));
   r.mag.set(s.mag.subarray(0, 3 * m));
+  r.clip.set(s.clip.subarray(0, m));
   return r;
 }
 
 function alloc(n: number): SampleSeries {
-  return { n, t: new Float64Array(n), dt: new Float64Array(n), gyr: new Float64Array(3 * n), acc: new Float64Array(3 * n), mag: new Float64Array(3 * n) };
+  return { n, t: new Float64Array(n), dt: new Float64Array(n), gyr: new Float64Array(3 * n), acc: new Float64Array(3 * n), mag: new Float64Array(3 * n), clip: new Uint8Array(n) };
 }

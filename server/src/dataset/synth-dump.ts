@@ -7,6 +7,10 @@
  */
 import { checkOption } from '../errors.js';
 import {
+  ACCEL_RANGES_G,
+  DEVICE_DEFAULT_ACCEL_FS_G,
+  DEVICE_DEFAULT_GYRO_FS_DPS,
+  GYRO_RANGES_DPS,
   FLAG_MAG_NEW,
   FLAG_MAG_OVERFLOW,
   PROTOCOL_VERSION,
@@ -25,9 +29,9 @@ import type { Trial } from './trial-reader.js';
 export interface SynthDumpOptions {
   /** Info frame `rate_hz`, Hz; default the trial's rate rounded. */
   rateHz?: number;
-  /** Gyro full scale, °/s (250, 500, 1000, 2000); default 2000 as the firmware. */
+  /** Gyro full scale, °/s (250, 500, 1000, 2000); default the firmware's (DEVICE_DEFAULT_GYRO_FS_DPS, 2000). */
   gyroFsDps?: number;
-  /** Accel full scale, g (2, 4, 8, 16); default 16 as the firmware (docs/protocol.md, "Default configuration"). */
+  /** Accel full scale, g (2, 4, 8, 16); default the firmware's (DEVICE_DEFAULT_ACCEL_FS_G, 16). */
   accelFsG?: number;
   /** AK8963 sensitivity adjustment (u8 each); default [128, 128, 128] (factor 1). */
   asa?: [number, number, number];
@@ -35,8 +39,8 @@ export interface SynthDumpOptions {
 
 /** Defaults of {@link SynthDumpOptions} (rateHz: from the trial). */
 export const DEFAULT_SYNTH_DUMP_OPTIONS = Object.freeze({
-  gyroFsDps: 2000,
-  accelFsG: 16,
+  gyroFsDps: DEVICE_DEFAULT_GYRO_FS_DPS,
+  accelFsG: DEVICE_DEFAULT_ACCEL_FS_G,
   asa: Object.freeze([128, 128, 128]) as readonly number[],
 });
 
@@ -136,8 +140,8 @@ function resolve(
 ): { rateHz: number; gyroFsDps: number; accelFsG: number; asa: readonly number[] } {
   const o = { ...DEFAULT_SYNTH_DUMP_OPTIONS, rateHz: Math.round(trial.rateHz), ...options };
   checkOption(Number.isInteger(o.rateHz) && o.rateHz >= 1 && o.rateHz <= 65535, 'rateHz', 'must be an integer in 1..65535 Hz');
-  checkOption([250, 500, 1000, 2000].includes(o.gyroFsDps), 'gyroFsDps', 'must be 250, 500, 1000 or 2000 °/s');
-  checkOption([2, 4, 8, 16].includes(o.accelFsG), 'accelFsG', 'must be 2, 4, 8 or 16 g');
+  checkOption(GYRO_RANGES_DPS.includes(o.gyroFsDps), 'gyroFsDps', `must be ${GYRO_RANGES_DPS.join(', ')} °/s`);
+  checkOption(ACCEL_RANGES_G.includes(o.accelFsG), 'accelFsG', `must be ${ACCEL_RANGES_G.join(', ')} g`);
   checkOption(
     o.asa.length === 3 && o.asa.every((a) => Number.isInteger(a) && a >= 0 && a <= 255),
     'asa',

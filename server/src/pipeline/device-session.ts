@@ -1,14 +1,16 @@
 /**
  * Source bytes → SI samples for one device stream: binary/text detection, frame decoding, unit
- * conversion with the latest info frame, device log frames, device resets (seq restart: the clock
- * starts over), replay loops (a quiet restart); course text records are handed on as they are.
+ * conversion with the latest info frame (samples before it held, unknown protocol versions
+ * refused, I2C_ERROR samples skipped: `UnitConverter.push`), device log and ack frames, device
+ * resets (seq restart: the clock starts over), replay loops (a quiet restart); course text records
+ * are handed on as they are.
  */
 import type { ImuErrorCode } from '../errors.js';
 import type { ImuSample } from '../sample.js';
 import { emptyCounters, type DecoderCounters, type DecoderWarning } from '../protocol/frame-decoder.js';
 import { StreamDemux, type StreamKind } from '../protocol/stream-detector.js';
 import type { TextRecord } from '../protocol/text-stream-parser.js';
-import { LOG_ERROR, LOG_WARNING, type DeviceFrame, type InfoFrame } from '../protocol/frames.js';
+import { LOG_ERROR, LOG_WARNING, type AckFrame, type DeviceFrame, type InfoFrame, type UnknownInfoFrame } from '../protocol/frames.js';
 import { UnitConverter, type ConverterWarning } from '../protocol/unit-converter.js';
 import type { LogLevel } from '../server/ws-hub.js';
 
@@ -26,17 +28,33 @@ export interface DeviceSessionHandlers {
   text(r: TextRecord): void;
   /** The stream was recognised (or changed kind). */
   kind(k: StreamKind): void;
+  /** An ack frame (answer to a host command). */
+  ack?(a: AckFrame): void;
+  /** An info frame of a protocol version this bridge does not know (nothing is converted now). */
+  unsupported?(f: UnknownInfoFrame): void;
 }
 
 /** Decoder counters plus conversion drops. */
 export interface SessionCounters extends DecoderCounters {
-  /** Samples the converter could not convert (no info yet, bad values). */
+  /** Samples the converter could not convert (no info in time, bad values, unknown protocol, I2C_ERROR). */
   unconverted: number;
+  /** Samples dropped because no info frame came in time (hold buffer full). */
+  no_info: number;
   /** Text stream: records parsed, lines not understood. */
   text_records: number;
   text_bad_lines: number;
   /** Device clock steps the converter replaced by the nominal period. */
   time_jumps: number;
+  /** Samples held until the info frame came, then converted. */
+  held: number;
+  /** Samples dropped because the device speaks an unknown protocol version. */
+  unsupported: number;
+  /** Samples the device flagged I2C_ERROR (not integrated). */
+  i2c_errors: number;
+  /** Samples the device flagged OVERRUN (it dropped samples before them). */
+  overrun_flags: number;
+  /** Samples with an axis at full scale. */
+  clipped: number;
 }
 
 const FRAME_DELIMITER = new Uint8Array([0]);
@@ -52,8 +70,8 @@ export class DeviceSession {
   private readonly pastBinary: DecoderCounters = emptyCounters();
   private readonly pastText = { records: 0, badLines: 0 };
   private lastKind: StreamKind | null = null;
-  private readonly out: ImuSample = { seq: 0, tUs: 0, t: 0, dt: 0, gyr: [0, 0, 0], acc: [0, 0, 0], mag: null, flags: 0 };
   private readonly onFrame = (f: DeviceFrame): void => this.frame(f);
+  private readonly onSample = (s: ImuSample): void => this.h.sample(s);
 
   constructor(private readonly h: DeviceSessionHandlers) {
     this.converter = new UnitConverter({ onWarning: (w) => this.converterWarning(w) });
@@ -73,6 +91,8 @@ export class DeviceSession {
    */
   portOpened(): void {
     if (this.demux.kind === 'binary') this.demux.push(FRAME_DELIMITER);
+    // Behind a reopened port may be another board or a reflashed one: hold samples until its info frame.
+    this.converter.expectInfo();
   }
 
   /**
@@ -89,6 +109,7 @@ export class DeviceSession {
     p.bad_frames += b.bad_frames;
     p.lost += b.lost;
     p.resets += b.resets;
+    p.duplicates += b.duplicates;
     const t = this.demux.textCounters;
     this.pastText.records += t.records;
     this.pastText.badLines += t.unknown + t.malformed + t.too_long;
@@ -107,6 +128,16 @@ export class DeviceSession {
     return this.converter.info;
   }
 
+  /** The unknown-version info frame that stopped conversion, or null. */
+  get unsupportedInfo(): UnknownInfoFrame | null {
+    return this.converter.unsupportedInfo;
+  }
+
+  /** True while samples are held waiting for an info frame. */
+  get awaitingInfo(): boolean {
+    return this.converter.heldSamples > 0;
+  }
+
   /** Live counters. */
   counters(): SessionCounters {
     const c = this.converter.counters;
@@ -122,8 +153,15 @@ export class DeviceSession {
       bad_frames: p.bad_frames + b.bad_frames,
       lost: p.lost + b.lost,
       resets: p.resets + b.resets,
-      unconverted: c.no_info + c.bad_values,
+      duplicates: p.duplicates + b.duplicates,
+      unconverted: c.no_info + c.bad_values + c.unsupported + c.i2c_errors,
       time_jumps: c.time_jumps,
+      held: c.held,
+      no_info: c.no_info,
+      unsupported: c.unsupported,
+      i2c_errors: c.i2c_errors,
+      overrun_flags: c.overrun_flags,
+      clipped: c.clipped,
       text_records: this.pastText.records + t.records,
       text_bad_lines: this.pastText.badLines + t.unknown + t.malformed + t.too_long,
     };
@@ -146,17 +184,24 @@ export class DeviceSession {
   private frame(f: DeviceFrame): void {
     switch (f.kind) {
       case 'sample':
-        if (this.converter.convertInto(f, this.out)) this.h.sample(this.out);
+        this.converter.push(f, this.onSample);
         return;
       case 'info': {
         const prev = this.converter.info;
-        if (this.converter.setInfo(f)) this.h.info(f, prev === null || !sameConfig(prev, f));
+        // Released held samples go out before the news of the info frame that released them.
+        this.converter.push(f, this.onSample);
+        if (this.converter.info === f) this.h.info(f, prev === null || !sameConfig(prev, f));
         return;
       }
+      case 'info_unknown':
+        this.converter.push(f, this.onSample);
+        this.h.unsupported?.(f);
+        return;
       case 'log':
         this.h.log(LEVELS[f.level] ?? 'info', `device: ${f.text}`);
         return;
       case 'ack':
+        this.h.ack?.(f);
         return;
     }
   }

@@ -1,6 +1,7 @@
 /**
  * The filters a sample goes through: the main filter, up to six comparison filters and the
- * flatland angles. Params are remembered per filter name, so switching back keeps them.
+ * flatland angles. Params are remembered per filter name, so switching back keeps them. Clipped
+ * samples correct no filter (`clip-guard.ts`).
  */
 import { ImuError } from '../errors.js';
 import type { Quat } from '../math/quat.js';
@@ -10,6 +11,7 @@ import type { FilterFlags, OrientationFilter } from '../fusion/orientation-filte
 import { FlatlandFilter } from '../fusion/flatland-filter.js';
 import { createFilter } from '../fusion/filter-registry.js';
 import { MAX_COMPARE } from '../server/command-schema.js';
+import { ClipGuard, type ClipPolicy } from './clip-guard.js';
 
 /** Options of {@link FilterBank}. */
 export interface FilterBankOptions {
@@ -17,6 +19,8 @@ export interface FilterBankOptions {
   filter: string;
   /** Feed the magnetometer to the filters. Default true. */
   useMag?: boolean;
+  /** What the filters get for a clipped sample (clip-guard.ts). Default 'withhold'. */
+  clipPolicy?: ClipPolicy;
 }
 
 /** Runs the filters for each sample; all outputs are read through the getters after `update`. */
@@ -29,19 +33,22 @@ export class FilterBank {
   private readonly q: Quat = [1, 0, 0, 0];
   private readonly rate: Vec3 = [0, 0, 0];
   private readonly flatOut: Vec3 = [0, 0, 0];
+  private readonly guard: ClipGuard;
 
   /** Throws `IMU_ERR_UNKNOWN_FILTER` for an unknown `options.filter`. */
   constructor(options: FilterBankOptions) {
     this.useMag = options.useMag ?? true;
+    this.guard = new ClipGuard(options.clipPolicy ?? 'withhold');
     this.main = createFilter(options.filter);
   }
 
   /** Feeds one (calibrated) sample to every filter. */
   update(s: ImuSample): void {
     const mag = this.useMag ? s.mag : null;
-    this.main.update(s.gyr, s.acc, mag, s.dt);
-    for (let i = 0; i < this.compare.length; i++) this.compare[i].update(s.gyr, s.acc, mag, s.dt);
-    this.flat.update(s.gyr, s.acc, null, s.dt);
+    const clip = s.clip ?? 0;
+    this.guard.update(this.main, s.gyr, s.acc, mag, s.dt, clip);
+    for (let i = 0; i < this.compare.length; i++) this.guard.update(this.compare[i], s.gyr, s.acc, mag, s.dt, clip);
+    this.guard.update(this.flat, s.gyr, s.acc, null, s.dt, clip);
   }
 
   /** Name of the main filter. */

@@ -14,6 +14,9 @@ import type { InfoFrame } from '../protocol/frames.js';
 import type { Command } from '../server/command-schema.js';
 import type { LogLevel } from '../server/ws-hub.js';
 import { DeviceSession } from './device-session.js';
+import { DeviceLink, type DeviceLinkOptions } from './device-link.js';
+import { clipText } from '../protocol/unit-converter.js';
+import type { HostCommand } from '../protocol/frames.js';
 import { FilterBank } from './filter-bank.js';
 import { LogThrottle } from './log-throttle.js';
 import { PlotDecimator } from './plot-decimator.js';
@@ -62,6 +65,8 @@ export interface PipelineOptions {
   server?: { name: string; version: string };
   /** Server-side log (console); receives every line that reaches the page too. */
   log?: (level: LogLevel, message: string, code?: ImuErrorCode) => void;
+  /** Device link tuning (timeouts, timers); tests. */
+  link?: Partial<DeviceLinkOptions>;
 }
 
 /** Defaults of {@link PipelineOptions}. */
@@ -94,7 +99,13 @@ export class Pipeline {
   private readonly textView = new TextStreamView();
   /** A course board's firmware, mode and bias lines; selects a streaming mode when it shows INFO. */
   readonly course: CourseBoardControl;
-  private readonly opts: Required<Omit<PipelineOptions, 'log'>>;
+  private readonly opts: Required<Omit<PipelineOptions, 'log' | 'link'>>;
+  /** The two-way device link: handshake and device commands. */
+  readonly link: DeviceLink;
+  /** Clip bits of the latest clipped sample and its device time, s. */
+  private clipBits = 0;
+  private clipT = -Infinity;
+  private lastT = 0;
   private readonly serverLog: NonNullable<PipelineOptions['log']>;
   private predict: Predict = { enabled: false, horizon_ms: 20 };
   private readonly qPred: Quat = [1, 0, 0, 0];
@@ -132,9 +143,10 @@ export class Pipeline {
     readonly source: ByteSource,
     options: PipelineOptions = {},
   ) {
-    const { log, ...rest } = options;
+    const { log, link, ...rest } = options;
     this.opts = { ...DEFAULT_PIPELINE_OPTIONS, ...rest };
     this.serverLog = log ?? (() => undefined);
+    this.link = new DeviceLink(source, { log: (level, message, code) => this.log(level, message, code), changed: () => this.pushStatus() }, link);
     this.bank = new FilterBank({ filter: this.opts.filter, useMag: this.opts.useMag });
     const store = this.opts.calibrationStore;
     const loaded = store?.load();
@@ -153,6 +165,7 @@ export class Pipeline {
       sample: (s) => this.sample(s),
       info: (info, changed) => {
         this.deviceInfo = info;
+        this.link.info(info);
         if (changed) {
           this.log('info', `device: fw ${info.fw.join('.')}, ${info.rateHz} Hz, ±${info.gyroFsDps} °/s, ±${info.accelFsG} g, mag ${info.magRateHz} Hz`);
           this.pushStatus();
@@ -161,7 +174,10 @@ export class Pipeline {
       log: (level, message, code) => this.log(level, message, code),
       reset: () => this.rate.reset(),
       text: (r) => this.textRecord(r),
+      ack: (a) => this.link.ack(a),
+      unsupported: (f) => this.link.unsupported(f),
       kind: (k) => {
+        this.link.streamKind(k);
         this.log('info', k === 'binary' ? 'device speaks the binary protocol' : 'device speaks the course text stream: showing its own orientation (filters not used)');
         this.pushStatus();
       },
@@ -189,6 +205,7 @@ export class Pipeline {
     this.source.off('end', this.onEnd);
     this.source.off('loop', this.onLoop);
     this.calibration.close();
+    this.link.stop();
     await this.source.stop();
     const closed = await this.recorder.close();
     if (closed !== null) this.log('info', `recording closed: ${closed.path} (${closed.bytes} bytes)`);
@@ -236,6 +253,9 @@ export class Pipeline {
       predict: { ...this.predict },
       calibration: this.calibration.status(),
       course: this.session.stream === 'text' ? this.course.status() : null,
+      link: this.link.status(),
+      clip: { active: this.lastT - this.clipT < 1, axes: this.lastT - this.clipT < 1 ? clipText(this.clipBits).split(', ') : [] },
+      unsupportedDevice: this.session.unsupportedInfo === null ? null : { protocol: this.session.unsupportedInfo.protocol, fw: [...this.session.unsupportedInfo.fw] },
     });
   }
 
@@ -300,6 +320,16 @@ export class Pipeline {
         this.course.key(c.key);
         this.log('info', `sent '${c.key}' to the course board`);
         return { key: c.key };
+      case 'device_start':
+        return this.deviceCommand({ kind: 'start' });
+      case 'device_stop':
+        return this.deviceCommand({ kind: 'stop' });
+      case 'device_info':
+        return this.deviceCommand({ kind: 'request_info' });
+      case 'set_rate':
+        return this.deviceCommand({ kind: 'set_rate', rateHz: c.rate_hz });
+      case 'set_ranges':
+        return this.deviceCommand({ kind: 'set_ranges', gyroFsDps: c.gyro_fs_dps, accelFsG: c.accel_fs_g });
       case 'mag_cal_start':
         return this.calibration.magCalStart();
       case 'mag_cal_stop': {
@@ -310,6 +340,15 @@ export class Pipeline {
     }
   }
 
+  /** Sends a device command; the reply carries the ack and the configuration now in effect. */
+  private deviceCommand(cmd: HostCommand): Promise<unknown> {
+    return this.link.send(cmd).then((r) => {
+      const i = r.info;
+      this.log('info', `device: ${r.ack.cmd} acknowledged${i ? ` (now ${i.rateHz} Hz, ±${i.gyroFsDps} °/s, ±${i.accelFsG} g, ${i.status & 1 ? 'streaming' : 'stopped'})` : ' (no info frame followed)'}`);
+      return r;
+    });
+  }
+
   private replay(cmd: string): NonNullable<ReturnType<typeof asReplayControl>> {
     const r = asReplayControl(this.source);
     if (r === null) throw new ImuError('IMU_ERR_BAD_OPTION', `${cmd}: the source is ${this.source.kind}, not a replay`, { option: 'cmd' });
@@ -318,6 +357,11 @@ export class Pipeline {
 
   private sample(s: ImuSample): void {
     this.samples++;
+    this.lastT = s.t;
+    if (s.clip) {
+      this.clipBits = s.clip;
+      this.clipT = s.t;
+    }
     this.rate.add(s.t);
     const bank = this.bank;
     s = this.calibration.apply(s);
@@ -406,7 +450,8 @@ export class Pipeline {
     if (s.state === 'open' && this.lastState !== 'open') {
       this.session.portOpened();
       this.course.portOpened();
-    }
+      this.link.opened();
+    } else if (s.state !== 'open' && this.lastState === 'open') this.link.closed();
     if (s.state !== this.lastState && s.error) this.log(s.state === 'error' ? 'error' : 'warn', `${s.name}: ${s.error.message}`, s.error.code as ImuErrorCode);
     else if (s.state !== this.lastState) this.log('info', `${s.kind} ${s.name}: ${s.state}`);
     this.lastState = s.state;

@@ -6,6 +6,7 @@ import type { SessionCounters } from './device-session.js';
 import type { RecordingState } from './recorder.js';
 import type { ReplayState } from './replay-control.js';
 import type { CourseBoardStatus } from './course-board-control.js';
+import type { LinkStatus } from './device-link.js';
 
 /** Everything the status message is made of. */
 export interface StatusSnapshot {
@@ -23,6 +24,11 @@ export interface StatusSnapshot {
   calibration: object | null;
   /** A course board's firmware, mode and INFO lines (text stream only), else null. */
   course?: CourseBoardStatus | null;
+  link: LinkStatus;
+  /** Clipping: axes clipped within the last second (names like `acc x`), and whether any did. */
+  clip: { active: boolean; axes: string[] };
+  /** The unknown-version info frame that stopped conversion, or null. */
+  unsupportedDevice: { protocol: number; fw: [number, number, number] } | null;
 }
 
 /** The `status` message. */
@@ -31,6 +37,10 @@ export interface StatusMessage {
   source: { kind: string; name: string; state: string; error?: { code: string; message: string }; reconnects: number };
   stream: 'binary' | 'text' | null;
   device: Omit<InfoFrame, 'kind'> | null;
+  /** The device link: handshake state, protocol version, latest ack (docs/websocket.md). */
+  link: LinkStatus & { unsupported_device: { protocol: number; fw: [number, number, number] } | null };
+  /** Axes at full scale within the last second. */
+  clip: { active: boolean; axes: string[] };
   rate_hz: number;
   counters: DecoderCounters & {
     /** Device clock steps replaced by the nominal period (IMU_ERR_TIME_JUMP). */
@@ -39,6 +49,20 @@ export interface StatusMessage {
     /** Course text stream: records parsed and lines not understood. */
     text_records: number;
     text_bad_lines: number;
+    /** Sample frames dropped as duplicates (seq repeated). */
+    duplicates: number;
+    /** Samples the device flagged I2C_ERROR (not integrated). */
+    i2c_errors: number;
+    /** Samples the device flagged OVERRUN. */
+    overrun_flags: number;
+    /** Samples with an axis at full scale. */
+    clipped: number;
+    /** Samples held until the info frame came. */
+    held: number;
+    /** Samples dropped: no info frame in time (hold buffer full). */
+    no_info: number;
+    /** Samples dropped: unknown protocol version. */
+    unsupported: number;
   };
   clients: number;
   recording: RecordingState;
@@ -69,6 +93,8 @@ export function buildStatus(s: StatusSnapshot): StatusMessage {
     },
     stream: s.stream,
     device,
+    link: { ...s.link, unsupported_device: s.unsupportedDevice },
+    clip: s.clip,
     rate_hz: Math.round(s.rateHz * 10) / 10,
     counters: {
       bytes: c.bytes,
@@ -83,6 +109,13 @@ export function buildStatus(s: StatusSnapshot): StatusMessage {
       dropped_messages: s.droppedMessages,
       text_records: c.text_records,
       text_bad_lines: c.text_bad_lines,
+      duplicates: c.duplicates,
+      i2c_errors: c.i2c_errors,
+      overrun_flags: c.overrun_flags,
+      clipped: c.clipped,
+      held: c.held,
+      no_info: c.no_info,
+      unsupported: c.unsupported,
     },
     clients: s.clients,
     recording: s.recording,

@@ -1,6 +1,7 @@
 /**
  * Offline decoding of a raw dump (the bytes a device sent, as recorded) into SI samples through
- * the same decoder core and unit converter as the live pipeline; used by `fuse` and `eval`.
+ * the same decoder core and unit converter (`push`: held samples, duplicates, I2C_ERROR, clipping,
+ * protocol version) as the live pipeline; used by `fuse` and `eval`.
  */
 import type { ImuSample } from '../sample.js';
 import { FrameDecoderCore, type DecoderCounters, type DecoderWarning } from './frame-decoder.js';
@@ -30,8 +31,7 @@ export function readDumpSamples(buf: Uint8Array): DumpContents {
   });
   decoder.push(buf, (f) => {
     if (f.kind === 'info' && info === null) info = f;
-    const s = converter.feed(f);
-    if (s) samples.push(s);
+    converter.push(f, (s) => samples.push(copySample(s)));
   });
   return { samples, info, counters: { ...decoder.counters, ...converter.counters }, warnings };
 }
@@ -46,12 +46,16 @@ export function* iterateDumpSamples(
   const batch: ImuSample[] = [];
   for (let i = 0; i < buf.length; i += chunkBytes) {
     decoder.push(buf.subarray(i, Math.min(buf.length, i + chunkBytes)), (f) => {
-      const s = converter.feed(f);
-      if (s) batch.push(s);
+      converter.push(f, (s) => batch.push(copySample(s)));
     });
     yield* batch;
     batch.length = 0;
   }
+}
+
+/** A sample the converter reuses, as an owned copy. */
+function copySample(s: ImuSample): ImuSample {
+  return { ...s, gyr: [s.gyr[0], s.gyr[1], s.gyr[2]], acc: [s.acc[0], s.acc[1], s.acc[2]], mag: s.mag ? [s.mag[0], s.mag[1], s.mag[2]] : null };
 }
 
 function makePipeline(onWarning?: (w: DecoderWarning | ConverterWarning) => void): {

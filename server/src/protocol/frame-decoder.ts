@@ -10,8 +10,12 @@
  * exactly one of `resyncs` (not COBS, or too long: framing was lost there), `crc_errors`, or
  * `bad_frames` (valid CRC but too short, unknown type or wrong length for its type).
  * An unfinished frame at the end of the input is held (`pendingBytes`), neither emitted nor counted.
- * Sequence tracking (sample frames): a forward gap adds to `lost`; a backward jump, or a smaller
- * seq right after an info frame (beyond a short loss across the wrap), is a device reset (`resets`, warning IMU_ERR_DEVICE_RESET).
+ * Sequence tracking (sample frames): a seq equal to the previous one is a duplicate (the frame is
+ * dropped and counted in `duplicates`, warning IMU_ERR_DUPLICATE); a forward gap adds to `lost`; a
+ * backward jump, a smaller seq right after an info frame (beyond a short loss across the wrap), or
+ * a forward seq step whose device time went backwards (a reset just before the 65535 → 0 wrap looks
+ * like a short forward step: only the restarted `micros()` tells) is a device reset (`resets`,
+ * warning IMU_ERR_DEVICE_RESET).
  */
 import { Transform, type TransformCallback } from 'node:stream';
 import { cobsDecodeInto } from './cobs.js';
@@ -38,6 +42,8 @@ export interface DecoderCounters {
   lost: number;
   /** Device resets seen in the sample sequence. */
   resets: number;
+  /** Sample frames dropped because their seq repeated the previous one. */
+  duplicates: number;
 }
 
 /** Why something was dropped or reported; `code` is stable. */
@@ -58,7 +64,7 @@ export interface FrameDecoderOptions<F> {
 
 /** Fresh zeroed counters. */
 export function emptyCounters(): DecoderCounters {
-  return { bytes: 0, frames: 0, samples: 0, crc_errors: 0, resyncs: 0, bad_frames: 0, lost: 0, resets: 0 };
+  return { bytes: 0, frames: 0, samples: 0, crc_errors: 0, resyncs: 0, bad_frames: 0, lost: 0, resets: 0, duplicates: 0 };
 }
 
 const MAX_ENCODED = MAX_WIRE_FRAME - 1;
@@ -85,6 +91,7 @@ export class FrameDecoderCore<F extends { kind: string } = DeviceFrame> {
   private overlong = false;
   private readonly packet = new Uint8Array(MAX_PACKET);
   private lastSeq = -1;
+  private lastTUs = 0;
   private infoSinceSample = false;
 
   constructor(options: FrameDecoderOptions<F> = {}) {
@@ -166,20 +173,31 @@ export class FrameDecoderCore<F extends { kind: string } = DeviceFrame> {
       this.drop(f, offset);
       return;
     }
+    if (f.kind === 'sample') {
+      const s = f as unknown as { seq: number; tUs: number };
+      if (!this.trackSeq(s.seq, s.tUs, offset)) return;
+    } else if (f.kind === 'info') this.infoSinceSample = true;
     this.counters.frames++;
-    if (f.kind === 'sample') this.trackSeq((f as unknown as { seq: number }).seq, offset);
-    else if (f.kind === 'info') this.infoSinceSample = true;
     onFrame(f);
   }
 
-  private trackSeq(seq: number, offset: number): void {
+  /** Updates the sequence counters; false for a duplicate (the frame is dropped). */
+  private trackSeq(seq: number, tUs: number, offset: number): boolean {
     const c = this.counters;
+    if (seq === this.lastSeq) {
+      c.duplicates++;
+      this.onWarning?.({ code: 'IMU_ERR_DUPLICATE', message: `duplicate sample frame dropped (seq ${seq} again)`, offset });
+      return false;
+    }
     c.samples++;
     if (this.lastSeq >= 0) {
       const gap = (seq - this.lastSeq - 1) & 0xffff;
+      // Signed µs difference modulo 2³²: the u32 clock wrap is transparent, a restarted clock is negative.
+      const dUs = (tUs - this.lastTUs) | 0;
       // Modular backwards is always a reset; after an info frame a numerically smaller seq is one too,
-      // unless it is a short forward run across the 65535→0 wrap (a few frames lost there).
-      const backwards = gap >= 0x8000 || (this.infoSinceSample && seq < this.lastSeq && gap > WRAP_LOSS_MAX);
+      // unless it is a short forward run across the 65535→0 wrap (a few frames lost there); a forward
+      // step with the device clock going backwards is a reset that happened near the wrap.
+      const backwards = gap >= 0x8000 || (this.infoSinceSample && seq < this.lastSeq && gap > WRAP_LOSS_MAX) || dUs <= 0;
       if (backwards) {
         c.resets++;
         this.onWarning?.({
@@ -190,7 +208,9 @@ export class FrameDecoderCore<F extends { kind: string } = DeviceFrame> {
       } else c.lost += gap;
     }
     this.lastSeq = seq;
+    this.lastTUs = tUs;
     this.infoSinceSample = false;
+    return true;
   }
 
   private drop(code: ImuErrorCode, offset: number): void {

@@ -8,6 +8,23 @@ import { ImuError, type ImuErrorCode } from '../errors.js';
 
 /** Protocol version this code speaks (info frame `protocol`). */
 export const PROTOCOL_VERSION = 1;
+/** Versions whose sample and info layouts this code knows (docs/protocol.md, "Version rule"). */
+export const SUPPORTED_PROTOCOLS: readonly number[] = Object.freeze([1]);
+/** Bytes of an info payload every protocol version keeps: type, protocol, fw major, minor, patch. */
+export const INFO_FIXED_PREFIX = 5;
+
+/** Full scales the MPU-9250 offers (info frame, SET_RANGES), °/s and g. */
+export const GYRO_RANGES_DPS: readonly number[] = Object.freeze([250, 500, 1000, 2000]);
+export const ACCEL_RANGES_G: readonly number[] = Object.freeze([2, 4, 8, 16]);
+/** Sample rates SET_RATE accepts, Hz. */
+export const DEVICE_RATE_MIN_HZ = 4;
+export const DEVICE_RATE_MAX_HZ = 1000;
+/**
+ * The firmware's default full scales after reset (docs/protocol.md, "Default configuration"):
+ * ±16 g and ±2000 °/s, which a head's fast moves (BROAD: beyond 10 g) do not clip.
+ */
+export const DEVICE_DEFAULT_GYRO_FS_DPS = 2000;
+export const DEVICE_DEFAULT_ACCEL_FS_G = 16;
 
 /** Largest payload (type + body), bytes. */
 export const MAX_PAYLOAD = 64;
@@ -150,8 +167,21 @@ export interface LogFrame {
   text: string;
 }
 
+/**
+ * 0x02 from a device speaking a protocol version this code does not know: only the bytes every
+ * version keeps are read (docs/protocol.md, "Version rule"); nothing else is guessed.
+ */
+export interface UnknownInfoFrame {
+  kind: 'info_unknown';
+  protocol: number;
+  /** Firmware version [major, minor, patch]. */
+  fw: [number, number, number];
+  /** Payload length, bytes (type included). */
+  length: number;
+}
+
 /** Any device→host frame. */
-export type DeviceFrame = SampleFrame | InfoFrame | AckFrame | LogFrame;
+export type DeviceFrame = SampleFrame | InfoFrame | AckFrame | LogFrame | UnknownInfoFrame;
 
 /** Host→device commands. */
 export type HostCommand =
@@ -194,6 +224,9 @@ export function parseDevicePayload(p: Uint8Array, len: number): DeviceFrame | Im
         mag: [i16(p, 20), i16(p, 22), i16(p, 24)],
       };
     case FRAME_INFO:
+      if (len >= INFO_FIXED_PREFIX && !SUPPORTED_PROTOCOLS.includes(p[1])) {
+        return { kind: 'info_unknown', protocol: p[1], fw: [p[2], p[3], p[4]], length: len };
+      }
       if (len !== INFO_PAYLOAD_LENGTH) return 'IMU_ERR_BAD_LENGTH';
       return {
         kind: 'info',
@@ -328,6 +361,14 @@ export function buildDevicePayloadInto(f: DeviceFrame, out: Uint8Array): number 
       putU8(out, 2, f.status, 'status');
       putU8(out, 3, f.detail, 'detail');
       return ACK_PAYLOAD_LENGTH;
+    case 'info_unknown':
+      // Only the fixed prefix is known; the rest of such a frame is zeros (tests of the version rule).
+      out[0] = FRAME_INFO;
+      putU8(out, 1, f.protocol, 'protocol');
+      for (let k = 0; k < 3; k++) putU8(out, 2 + k, f.fw[k], `fw[${k}]`);
+      checkInt(f.length, INFO_FIXED_PREFIX, MAX_PAYLOAD, 'length');
+      out.fill(0, INFO_FIXED_PREFIX, f.length);
+      return f.length;
     case 'log': {
       out[0] = FRAME_LOG;
       putU8(out, 1, f.level, 'level');

@@ -3,18 +3,34 @@
  * only what the latest info frame says: no ranges are ever assumed. Time is the device clock:
  * `t` from the unwrapped u32 `t_us`, `dt` from consecutive timestamps. Problems are counted and
  * reported through `onWarning`; nothing here throws on device data.
+ *
+ * {@link UnitConverter.push} is the stream form both the bridge and the offline tools use, so
+ * they treat device data alike:
+ * - samples that arrive before the first info frame (or after {@link UnitConverter.expectInfo},
+ *   on a reopened port) are held, at most MAX_HELD_SAMPLES (the oldest beyond are dropped and
+ *   counted in `no_info`), and converted as soon as the info frame comes;
+ * - an info frame of a protocol version this code does not know stops all conversion
+ *   (IMU_ERR_PROTOCOL_VERSION; samples counted in `unsupported`) until a known one arrives;
+ * - samples flagged I2C_ERROR hold stale values: they are not converted (counted in `i2c_errors`),
+ *   the next good sample's dt spans the gap; OVERRUN flags are counted in `overrun_flags`;
+ * - axes at full scale are marked in `clip` (counted in `clipped`).
  */
 import type { ImuErrorCode } from '../errors.js';
 import type { Vec3 } from '../math/vec3.js';
 import type { ImuSample } from '../sample.js';
+import { CLIP_ACC_X, CLIP_COUNT, CLIP_GYR_X } from '../sample.js';
 import {
+  FLAG_I2C_ERROR,
   FLAG_MAG_NEW,
   FLAG_MAG_OVERFLOW,
+  FLAG_OVERRUN,
+  SUPPORTED_PROTOCOLS,
   STATUS_MAG_16BIT,
   STATUS_MAG_PRESENT,
   type DeviceFrame,
   type InfoFrame,
   type SampleFrame,
+  type UnknownInfoFrame,
 } from './frames.js';
 import { checkOption } from '../errors.js';
 
@@ -50,14 +66,45 @@ export interface ConverterCounters {
   bad_values: number;
   /** Samples whose dt was replaced by the nominal period (IMU_ERR_TIME_JUMP). */
   time_jumps: number;
+  /** Samples held until an info frame came, then converted. */
+  held: number;
+  /** Samples not converted because the device speaks an unknown protocol version (IMU_ERR_PROTOCOL_VERSION). */
+  unsupported: number;
+  /** Samples flagged I2C_ERROR by the device, not converted (IMU_ERR_I2C). */
+  i2c_errors: number;
+  /** Samples flagged OVERRUN: the device dropped samples before them (IMU_ERR_OVERRUN). */
+  overrun_flags: number;
+  /** Converted samples with at least one axis at full scale (IMU_ERR_CLIPPED). */
+  clipped: number;
 }
 
 /** Defaults of {@link UnitConverterOptions}. */
 export const DEFAULT_UNIT_CONVERTER_OPTIONS = Object.freeze({ maxDt: 0.5 });
 
+/** Most samples held while waiting for an info frame: one second at 1 kHz, the periodic info's period. */
+export const MAX_HELD_SAMPLES = 1024;
+
+/** Fresh zeroed converter counters. */
+export function emptyConverterCounters(): ConverterCounters {
+  return { converted: 0, no_info: 0, bad_values: 0, time_jumps: 0, held: 0, unsupported: 0, i2c_errors: 0, overrun_flags: 0, clipped: 0 };
+}
+
+const newSampleFrame = (): SampleFrame => ({ kind: 'sample', flags: 0, seq: 0, tUs: 0, acc: [0, 0, 0], gyr: [0, 0, 0], mag: [0, 0, 0] });
+
+function copySampleFrame(src: SampleFrame, dst: SampleFrame): void {
+  dst.flags = src.flags;
+  dst.seq = src.seq;
+  dst.tUs = src.tUs;
+  for (let k = 0; k < 3; k++) {
+    dst.acc[k] = src.acc[k];
+    dst.gyr[k] = src.gyr[k];
+    dst.mag[k] = src.mag[k];
+  }
+}
+
 /** Converts counts to SI; see the file header. */
 export class UnitConverter {
-  readonly counters: ConverterCounters = { converted: 0, no_info: 0, bad_values: 0, time_jumps: 0 };
+  readonly counters: ConverterCounters = emptyConverterCounters();
   private readonly maxDt: number;
   private readonly onWarning: ((w: ConverterWarning) => void) | undefined;
   private latestInfo: InfoFrame | null = null;
@@ -73,6 +120,17 @@ export class UnitConverter {
   private started = false;
   /** Scratch mag vector for {@link convertInto}; callers consume it before the next call. */
   private readonly magScratch: Vec3 = [0, 0, 0];
+  /** `clip` of the previous converted sample. */
+  private lastClip = 0;
+  /** Waiting for an info frame (none yet, or the port was reopened): samples are held. */
+  private awaitingInfo = true;
+  /** The unknown-version info frame that stopped conversion, or null. */
+  private unknownInfo: UnknownInfoFrame | null = null;
+  /** Ring of held sample frames (slots allocated on first use, then reused). */
+  private readonly held: SampleFrame[] = [];
+  private heldStart = 0;
+  private heldCount = 0;
+  private readonly out: ImuSample = { seq: 0, tUs: 0, t: 0, dt: 0, gyr: [0, 0, 0], acc: [0, 0, 0], mag: null, flags: 0, clip: 0 };
 
   constructor(options: UnitConverterOptions = {}) {
     const o = { ...DEFAULT_UNIT_CONVERTER_OPTIONS, ...options };
@@ -84,6 +142,96 @@ export class UnitConverter {
   /** The info frame in use, or null before the first one. */
   get info(): InfoFrame | null {
     return this.latestInfo;
+  }
+
+  /** The unknown-version info frame that stopped conversion, or null while the version is known. */
+  get unsupportedInfo(): UnknownInfoFrame | null {
+    return this.unknownInfo;
+  }
+
+  /** Samples held now, waiting for an info frame. */
+  get heldSamples(): number {
+    return this.heldCount;
+  }
+
+  /**
+   * The configuration may have changed without an info frame (the port was reopened: another
+   * board, a reflash, a reset while unplugged): samples are held until the next info frame.
+   */
+  expectInfo(): void {
+    this.awaitingInfo = true;
+  }
+
+  /**
+   * Stream form (see the file header): info frames configure (and release held samples), sample
+   * frames are converted into a reused ImuSample given to `onSample` (valid only during the call).
+   * Returns what became of a sample frame: 'converted', 'held' or 'dropped'; null for other frames.
+   */
+  push(f: DeviceFrame, onSample: (s: ImuSample) => void): 'converted' | 'held' | 'dropped' | null {
+    switch (f.kind) {
+      case 'info':
+        if (!this.setInfo(f)) return null;
+        this.releaseHeld(onSample);
+        return null;
+      case 'info_unknown':
+        this.setUnknownInfo(f);
+        return null;
+      case 'sample':
+        if (this.unknownInfo !== null) {
+          this.counters.unsupported++;
+          return 'dropped';
+        }
+        if (this.awaitingInfo) {
+          this.hold(f);
+          return 'held';
+        }
+        if (this.convertInto(f, this.out)) {
+          onSample(this.out);
+          return 'converted';
+        }
+        return 'dropped';
+      default:
+        return null;
+    }
+  }
+
+  private hold(f: SampleFrame): void {
+    if (this.heldCount === MAX_HELD_SAMPLES) {
+      // Full: the oldest goes (the newest are the ones the page wants).
+      this.heldStart = (this.heldStart + 1) % MAX_HELD_SAMPLES;
+      this.heldCount--;
+      this.counters.no_info++;
+      this.warn('IMU_ERR_NO_INFO', `sample dropped: no info frame yet, ranges unknown (more than ${MAX_HELD_SAMPLES} samples held)`, f.seq);
+    }
+    const i = (this.heldStart + this.heldCount) % MAX_HELD_SAMPLES;
+    if (this.held[i] === undefined) this.held[i] = newSampleFrame();
+    copySampleFrame(f, this.held[i]);
+    this.heldCount++;
+  }
+
+  private releaseHeld(onSample: (s: ImuSample) => void): void {
+    while (this.heldCount > 0) {
+      const f = this.held[this.heldStart];
+      this.heldStart = (this.heldStart + 1) % MAX_HELD_SAMPLES;
+      this.heldCount--;
+      this.counters.held++;
+      if (this.convertInto(f, this.out)) onSample(this.out);
+    }
+    this.heldStart = 0;
+  }
+
+  private setUnknownInfo(f: UnknownInfoFrame): void {
+    this.unknownInfo = f;
+    this.latestInfo = null;
+    this.awaitingInfo = true;
+    this.counters.unsupported += this.heldCount;
+    this.heldCount = 0;
+    this.heldStart = 0;
+    this.warn(
+      'IMU_ERR_PROTOCOL_VERSION',
+      `device speaks protocol ${f.protocol} (firmware ${f.fw.join('.')}); this bridge knows protocol ${SUPPORTED_PROTOCOLS.join(', ')}: no sample is converted (update the bridge or flash a matching firmware)`,
+      -1,
+    );
   }
 
   /** Nominal sample period from the info frame, s (0 before any). */
@@ -99,6 +247,8 @@ export class UnitConverter {
       return false;
     }
     this.latestInfo = info;
+    this.unknownInfo = null;
+    this.awaitingInfo = false;
     this.gyrScale = ((info.gyroFsDps / 32768) * Math.PI) / 180;
     this.accScale = (info.accelFsG / 32768) * STANDARD_GRAVITY;
     const res = info.status & STATUS_MAG_16BIT ? MAG_RES_16BIT_UT : MAG_RES_14BIT_UT;
@@ -127,7 +277,7 @@ export class UnitConverter {
 
   /** Converts `f` into a new ImuSample, or null (before any info frame, or bad values). */
   convert(f: SampleFrame): ImuSample | null {
-    const out: ImuSample = { seq: 0, tUs: 0, t: 0, dt: 0, gyr: [0, 0, 0], acc: [0, 0, 0], mag: null, flags: 0 };
+    const out: ImuSample = { seq: 0, tUs: 0, t: 0, dt: 0, gyr: [0, 0, 0], acc: [0, 0, 0], mag: null, flags: 0, clip: 0 };
     if (!this.convertInto(f, out)) return null;
     if (out.mag) out.mag = [out.mag[0], out.mag[1], out.mag[2]];
     return out;
@@ -139,6 +289,15 @@ export class UnitConverter {
    * leaves `out` unspecified when the sample cannot be converted.
    */
   convertInto(f: SampleFrame, out: ImuSample): boolean {
+    if (f.flags & FLAG_OVERRUN) {
+      this.counters.overrun_flags++;
+      this.warn('IMU_ERR_OVERRUN', 'the device dropped samples before this one (OVERRUN: the host did not read fast enough)', f.seq);
+    }
+    if (f.flags & FLAG_I2C_ERROR) {
+      this.counters.i2c_errors++;
+      this.warn('IMU_ERR_I2C', 'sample skipped: the device flagged an I2C read failure (I2C_ERROR), its values are stale', f.seq);
+      return false;
+    }
     if (this.latestInfo === null) {
       this.counters.no_info++;
       this.warn('IMU_ERR_NO_INFO', 'sample dropped: no info frame yet, ranges unknown', f.seq);
@@ -166,10 +325,22 @@ export class UnitConverter {
       this.warn('IMU_ERR_BAD_VALUE', 'sample dropped: non-finite value', f.seq);
       return false;
     }
+    let clip = 0;
+    for (let k = 0; k < 3; k++) {
+      if (f.acc[k] >= CLIP_COUNT || f.acc[k] <= -CLIP_COUNT) clip |= CLIP_ACC_X << k;
+      if (f.gyr[k] >= CLIP_COUNT || f.gyr[k] <= -CLIP_COUNT) clip |= CLIP_GYR_X << k;
+    }
+    if (clip !== 0) {
+      this.counters.clipped++;
+      // Once per run of clipped samples, not per sample.
+      if (this.lastClip === 0) this.warn('IMU_ERR_CLIPPED', `reading at full scale (${clipText(clip)}): the motion exceeds ±${this.latestInfo.accelFsG} g / ±${this.latestInfo.gyroFsDps} °/s; clipped axes are not trusted`, f.seq);
+    }
+    this.lastClip = clip;
     out.mag = mag;
     out.seq = f.seq;
     out.tUs = f.tUs;
     out.flags = f.flags;
+    out.clip = clip;
     this.advanceClock(f, out);
     this.counters.converted++;
     return true;
@@ -203,6 +374,14 @@ export class UnitConverter {
   private warn(code: ImuErrorCode, message: string, seq: number): void {
     this.onWarning?.({ code, message, seq });
   }
+}
+
+/** `acc x, gyr z`-style list of the clipped axes in `clip` bits. */
+export function clipText(clip: number): string {
+  const parts: string[] = [];
+  for (let k = 0; k < 3; k++) if (clip & (CLIP_ACC_X << k)) parts.push(`acc ${'xyz'[k]}`);
+  for (let k = 0; k < 3; k++) if (clip & (CLIP_GYR_X << k)) parts.push(`gyr ${'xyz'[k]}`);
+  return parts.join(', ');
 }
 
 function finite3(v: Vec3): boolean {

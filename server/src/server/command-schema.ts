@@ -1,5 +1,6 @@
 /** Validation of page-to-server messages (docs/websocket.md, "Page to server"); hand-written, no deps. */
 import type { ImuErrorCode } from '../errors.js';
+import { ACCEL_RANGES_G, DEVICE_RATE_MAX_HZ, DEVICE_RATE_MIN_HZ, GYRO_RANGES_DPS } from '../protocol/frames.js';
 
 /** A validated command. */
 export type Command =
@@ -17,6 +18,11 @@ export type Command =
   | { cmd: 'replay_speed'; speed: number }
   | { cmd: 'mag_cal_start' }
   | { cmd: 'mag_cal_stop' }
+  | { cmd: 'device_start' }
+  | { cmd: 'device_stop' }
+  | { cmd: 'device_info' }
+  | { cmd: 'set_rate'; rate_hz: number }
+  | { cmd: 'set_ranges'; gyro_fs_dps: number; accel_fs_g: number }
   /** A key for a course-firmware board: stream mode digit, `r` reset, `b` bias. */
   | { cmd: 'course_key'; key: CourseKey };
 
@@ -49,7 +55,9 @@ type ArgSpec = (args: Record<string, unknown>) => Command;
 
 class Bad extends Error {}
 
-function noArgs(cmd: 'get_status' | 'reset_filter' | 'record_stop' | 'replay_pause' | 'replay_resume' | 'mag_cal_start' | 'mag_cal_stop'): ArgSpec {
+function noArgs(
+  cmd: 'get_status' | 'reset_filter' | 'record_stop' | 'replay_pause' | 'replay_resume' | 'mag_cal_start' | 'mag_cal_stop' | 'device_start' | 'device_stop' | 'device_info',
+): ArgSpec {
   return (a) => {
     allowKeys(a, []);
     return { cmd };
@@ -81,6 +89,22 @@ const SPECS: Readonly<Record<CommandName, ArgSpec>> = Object.freeze({
   replay_resume: noArgs('replay_resume'),
   mag_cal_start: noArgs('mag_cal_start'),
   mag_cal_stop: noArgs('mag_cal_stop'),
+  device_start: noArgs('device_start'),
+  device_stop: noArgs('device_stop'),
+  device_info: noArgs('device_info'),
+  set_rate: (a) => {
+    allowKeys(a, ['rate_hz']);
+    const r = num(a, 'rate_hz', DEVICE_RATE_MIN_HZ, DEVICE_RATE_MAX_HZ);
+    if (!Number.isInteger(r)) throw new Bad("argument 'rate_hz' must be an integer");
+    return { cmd: 'set_rate', rate_hz: r };
+  },
+  set_ranges: (a) => {
+    allowKeys(a, ['gyro_fs_dps', 'accel_fs_g']);
+    const g = a.gyro_fs_dps, acc = a.accel_fs_g;
+    if (typeof g !== 'number' || !GYRO_RANGES_DPS.includes(g)) throw new Bad(`argument 'gyro_fs_dps' must be one of ${GYRO_RANGES_DPS.join(', ')}`);
+    if (typeof acc !== 'number' || !ACCEL_RANGES_G.includes(acc)) throw new Bad(`argument 'accel_fs_g' must be one of ${ACCEL_RANGES_G.join(', ')}`);
+    return { cmd: 'set_ranges', gyro_fs_dps: g, accel_fs_g: acc };
+  },
   set_filter: (a) => {
     allowKeys(a, ['name']);
     return { cmd: 'set_filter', name: filterName(a.name, 'name') };

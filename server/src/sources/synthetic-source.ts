@@ -18,6 +18,10 @@ import { checkOption } from '../errors.js';
 import { FrameDecoderCore } from '../protocol/frame-decoder.js';
 import { FrameEncoder, MAX_WIRE_FRAME } from '../protocol/frame-encoder.js';
 import {
+  ACCEL_RANGES_G,
+  DEVICE_DEFAULT_ACCEL_FS_G,
+  DEVICE_DEFAULT_GYRO_FS_DPS,
+  GYRO_RANGES_DPS,
   ACK_BAD_ARGUMENT,
   ACK_OK,
   CMD_REQUEST_INFO,
@@ -60,9 +64,9 @@ export interface SyntheticSourceOptions {
   magNoise: number;
   /** Earth magnetic field, µT, ENU; default [0, 20, −45]. */
   magField: Vec3;
-  /** Gyro full scale, °/s: 250, 500, 1000 or 2000; default 2000. */
+  /** Gyro full scale, °/s: 250, 500, 1000 or 2000; default the firmware's, 2000. */
   gyroFsDps: number;
-  /** Accel full scale, g: 2, 4, 8 or 16; default 4. */
+  /** Accel full scale, g: 2, 4, 8 or 16; default the firmware's, 16. */
   accelFsG: number;
   /** AK8963 sensitivity adjustment bytes (as in the fuse ROM); default [176, 177, 165]. */
   asa: [number, number, number];
@@ -84,16 +88,16 @@ export const DEFAULT_SYNTHETIC_SOURCE_OPTIONS: Readonly<SyntheticSourceOptions> 
   accNoise: 0.04,
   magNoise: 0.4,
   magField: Object.freeze([0, 20, -45]) as unknown as Vec3,
-  gyroFsDps: 2000,
-  accelFsG: 4,
+  gyroFsDps: DEVICE_DEFAULT_GYRO_FS_DPS,
+  accelFsG: DEVICE_DEFAULT_ACCEL_FS_G,
   asa: Object.freeze([176, 177, 165]) as unknown as [number, number, number],
   startUs: 0,
   chunkMs: 1,
   clock: systemClock,
 });
 
-const GYRO_RANGES = [250, 500, 1000, 2000];
-const ACCEL_RANGES = [2, 4, 8, 16];
+const GYRO_RANGES = GYRO_RANGES_DPS;
+const ACCEL_RANGES = ACCEL_RANGES_G;
 /** AK8963 16-bit resolution, µT/LSB. */
 const MAG_RES_UT = 0.15;
 /** AK8963 continuous mode 2 rate, Hz. */
