@@ -57,6 +57,15 @@ export class CourseBoardPty {
     return Buffer.from(this.received).toString('latin1');
   }
 
+  /**
+   * The host's bytes the course firmwares act on (`'0'`–`'5'`, `r`, `b`), in order. Both sketches
+   * read every byte and ignore the others, such as the binary protocol's REQUEST_INFO frame the
+   * bridge sends on every open (`04 10 c1 f3 00`: none of these characters).
+   */
+  get receivedKeys(): string {
+    return this.receivedText.replace(/[^0-5rb]/g, '');
+  }
+
   /** Powers the board off (closes its end). Idempotent. */
   async close(): Promise<void> {
     this.stopTimer();

@@ -137,7 +137,7 @@ describe('course boards on a real pty', () => {
     const { p, sink, status } = await bridge(pair.a);
     try {
       await until('orientation from the board', () => sink.orientations.length > 50);
-      expect(board.receivedText).toBe('2');
+      expect(board.receivedKeys).toBe('2');
       const st = status();
       expect(st.stream).toBe('text');
       expect(st.course).toMatchObject({ firmware: 'orientation', mode: 2, mode_name: 'THREED', auto_selects: 1 });
@@ -154,7 +154,7 @@ describe('course boards on a real pty', () => {
       await pair.restart();
       board = await CourseBoardPty.open(pair.b, new OrientationFirmware());
       await until('orientation after the replug', () => sink.orientations.length > before + 50);
-      expect(board.receivedText).toBe('2');
+      expect(board.receivedKeys).toBe('2');
       expect(status().course).toMatchObject({ mode: 2, auto_selects: 1 });
       expect(status().source.reconnects).toBeGreaterThanOrEqual(1);
     } finally {
@@ -172,7 +172,7 @@ describe('course boards on a real pty', () => {
     const { p, sink, status } = await bridge(pair.a);
     try {
       await until('orientation from the streaming board', () => sink.orientations.length > 100);
-      expect(board.receivedText).toBe('');
+      expect(board.receivedKeys).toBe('');
       expect(status().course).toMatchObject({ auto_selects: 0 });
 
       await board.close();
@@ -181,7 +181,7 @@ describe('course boards on a real pty', () => {
       board = await CourseBoardPty.open(pair.b, new PoseFirmware());
       await until('the pose-tracking firmware recognised', () => status().course?.firmware === 'pose-tracking' && sink.orientations.length > 300);
       const st = status();
-      expect(board.receivedText).toBe('');
+      expect(board.receivedKeys).toBe('');
       expect(st.course).toMatchObject({ firmware: 'pose-tracking', base_station_mode: 1, auto_selects: 0 });
       expect(st.course?.pose.PS).toEqual([0, 0, -500]);
       expect(st.counters.text_bad_lines).toBe(0);

@@ -43,9 +43,11 @@ describe('DeviceLink', () => {
     link.opened();
     expect(src.commands).toEqual([{ kind: 'request_info' }]);
     expect(link.status()).toMatchObject({ state: 'handshake', info_requests: 1 });
-    timers.advance(250 * 3);
+    timers.advance(250 + 500 + 1000);
     expect(src.commands).toHaveLength(4);
-    timers.advance(250);
+    timers.advance(1999);
+    expect(link.status().state).toBe('handshake');
+    timers.advance(1);
     expect(link.status()).toMatchObject({ state: 'no_reply', error: { code: 'IMU_ERR_DEVICE_NO_REPLY' } });
     expect(logs.map((l) => l.code)).toContain('IMU_ERR_DEVICE_NO_REPLY');
     // The periodic info frame still makes the link ready; a reopen starts over.

@@ -26,7 +26,7 @@ describe('page: a course board', () => {
     await page.goto(serve.url);
 
     await expect.poll(() => page.evaluate(() => (window as unknown as Hook).__imu.orientations), { timeout: 20_000 }).toBeGreaterThan(30);
-    expect(board.receivedText).toBe('2');
+    expect(board.receivedKeys).toBe('2');
     expect(await page.evaluate(() => (window as unknown as Hook).__imu.lastMessage?.filter)).toBe('device');
     await expect.poll(() => page.locator('#panel-course').isVisible()).toBe(true);
     await expect.poll(() => page.locator('#course-firmware').textContent(), { timeout: 5000 }).toBe('IMU homework firmware');
@@ -48,7 +48,7 @@ describe('page: a course board', () => {
     // The buttons reach the board: reset, then mode 5 (QC only).
     await page.locator('#btn-course-reset').click();
     await page.locator('#course-modes button[data-digit="5"]').click();
-    await expect.poll(() => board.receivedText, { timeout: 5000 }).toBe('2r5');
+    await expect.poll(() => board.receivedKeys, { timeout: 5000 }).toBe('2r5');
     await expect.poll(() => page.locator('#course-modes button.active').textContent(), { timeout: 5000 }).toBe('5 QC');
     expect(errors).toEqual([]);
   }, 60_000);

@@ -35,7 +35,7 @@ export interface LinkTimers {
 export interface DeviceLinkOptions {
   /** How long to wait for an ack, and then for the info frame after it, ms; default 1000. */
   replyTimeoutMs: number;
-  /** REQUEST_INFO is repeated after this long without an info frame, ms; default 250. */
+  /** REQUEST_INFO is repeated after this long without an info frame, ms, doubled per repeat; default 250. */
   infoRetryMs: number;
   /** REQUEST_INFO sends per open before the link reports IMU_ERR_DEVICE_NO_REPLY; default 4. */
   infoAttempts: number;
@@ -334,10 +334,11 @@ export class DeviceLink {
     }
     this.infoRequests++;
     if (this.pending.length < MAX_PENDING) this.write({ kind: 'request_info' }, { type: commandType({ kind: 'request_info' }), name: 'REQUEST_INFO', resolve: null, reject: null, timer: null, ack: null });
+    // Doubling: a course board (which ignores these bytes) is recognised as such before the last one.
     this.infoTimer = this.o.timers.setTimeout(() => {
       this.infoTimer = null;
       this.requestInfo();
-    }, this.o.infoRetryMs);
+    }, this.o.infoRetryMs * 2 ** (this.infoRequests - 1));
   }
 
   private clearInfoTimer(): void {
