@@ -206,7 +206,8 @@ describe('FrameDecoderCore', () => {
     const frameArb = fc.integer({ min: 0, max: 65535 }).map((s) => makeSample(s, { tUs: s * 977 }));
     fc.assert(
       fc.property(
-        fc.array(fc.tuple(fc.uint8Array({ maxLength: 120 }), frameArb), { minLength: 1, maxLength: 8 }),
+        // Distinct seqs: a frame repeating the previous seq is a duplicate, dropped by design.
+        fc.uniqueArray(fc.tuple(fc.uint8Array({ maxLength: 120 }), frameArb), { minLength: 1, maxLength: 8, selector: ([, f]) => f.seq }),
         fc.uint8Array({ maxLength: 120 }),
         fc.integer({ min: 1, max: 64 }),
         (parts, tail, chunkSize) => {

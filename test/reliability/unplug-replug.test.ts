@@ -4,7 +4,7 @@
  */
 import { describe, it, expect } from 'vitest';
 import { openPtyPair } from '../helpers/pty.js';
-import { PtyDevice, sampleBytes } from './pty-device.js';
+import { infoFrame, PtyDevice, sampleBytes } from './pty-device.js';
 import { startServe } from './serve-process.js';
 import { connectProbe, sourceIs, type WsProbe } from './ws-probe.js';
 
@@ -55,13 +55,17 @@ describe('serve --port: unplug and replug', () => {
     expect((open.source as { reconnects: number }).reconnects).toBe(1);
     expect((open.source as { error?: unknown }).error).toBeUndefined();
     dev = await PtyDevice.open(pair.b);
+    // Behind a reopened port may be another board: samples wait (held, not lost) for the info frame
+    // that answers the bridge's REQUEST_INFO.
     await dev.samples(300, 600);
+    await dev.write(infoFrame());
     await waitSeq(probe, 599);
     await dev.close();
     expect(seqs(probe)).toEqual(range(0, 600));
     const st = (await probe.command('get_status')).result as { counters: Record<string, number> };
     expect(st.counters.samples).toBe(600);
     expect(st.counters.lost).toBe(0);
+    expect(st.counters.held).toBe(300);
     // The frame cut off by the unplug is dropped and counted once.
     expect(st.counters.crc_errors + st.counters.resyncs + st.counters.bad_frames).toBe(1);
     expect(serve.running).toBe(true);
