@@ -8,13 +8,12 @@ const require = createRequire(import.meta.url);
 // Self-reference by name (package.json `exports` lists ./package.json), so this resolves the same
 // from server/src (tests), dist/ (installed) and a copy in another project's node_modules.
 const manifestPath = require.resolve('imu-headtrack/package.json');
-const manifest = require(manifestPath) as { name: string; version: string };
+const manifest = require(manifestPath) as { version: string };
 
 /** The package's folder (holds package.json, web/, data/replay/). */
 export const PACKAGE_ROOT = dirname(manifestPath);
 
-/** Package name and version, from package.json. */
-export const PACKAGE_NAME: string = manifest.name;
+/** Package version, from package.json. */
 export const PACKAGE_VERSION: string = manifest.version;
 
 /** Absolute path of a file shipped with the package, e.g. `packagePath('web')`. */

@@ -6,7 +6,7 @@
  */
 import { describe, expect, it } from 'vitest';
 import { SerialPort } from 'serialport';
-import { FrameDecoder } from '../../server/src/protocol/frame-decoder.js';
+import { FrameDecoderCore } from '../../server/src/protocol/frame-decoder.js';
 import { encodeCommand } from '../../server/src/protocol/frame-encoder.js';
 import {
   ACK_OK,
@@ -28,17 +28,16 @@ import { openVirtualTeensy } from '../helpers/virtual-teensy.js';
 /** A serial connection to the board that keeps every decoded frame in arrival order. */
 async function connect(path: string): Promise<{
   frames: DeviceFrame[];
-  decoder: FrameDecoder;
+  decoder: FrameDecoderCore;
   send: (c: HostCommand) => void;
   waitFor: <T extends DeviceFrame>(pred: (f: DeviceFrame) => f is T, from: number, timeoutMs?: number) => Promise<[T, number]>;
   close: () => Promise<void>;
 }> {
   const port = new SerialPort({ path, baudRate: 115200, autoOpen: false });
   await new Promise<void>((resolve, reject) => port.open((err) => (err ? reject(err) : resolve())));
-  const decoder = new FrameDecoder();
+  const decoder = new FrameDecoderCore();
   const frames: DeviceFrame[] = [];
-  port.pipe(decoder);
-  decoder.on('data', (f: DeviceFrame) => frames.push(f));
+  port.on('data', (chunk: Buffer) => decoder.push(chunk, (f) => frames.push(f)));
   const waitFor = async <T extends DeviceFrame>(
     pred: (f: DeviceFrame) => f is T,
     from: number,

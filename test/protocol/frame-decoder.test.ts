@@ -1,10 +1,9 @@
 import { describe, it, expect } from 'vitest';
 import fc from 'fast-check';
-import { Readable } from 'node:stream';
 import { cobsEncode } from '../../server/src/protocol/cobs.js';
 import { crc16 } from '../../server/src/protocol/crc16.js';
 import { encodeCommand, encodeDeviceFrame, MAX_WIRE_FRAME } from '../../server/src/protocol/frame-encoder.js';
-import { FrameDecoder, FrameDecoderCore, type DecoderWarning } from '../../server/src/protocol/frame-decoder.js';
+import { FrameDecoderCore, type DecoderWarning } from '../../server/src/protocol/frame-decoder.js';
 import { buildDevicePayload, parseCommandPayload, type DeviceFrame, type HostCommand } from '../../server/src/protocol/frames.js';
 import { makeInfo, makeSample } from './make-frames.js';
 
@@ -228,20 +227,5 @@ describe('FrameDecoderCore', () => {
       ),
       { numRuns: 300 },
     );
-  });
-});
-
-describe('FrameDecoder (Transform)', () => {
-  it('turns bytes into frame objects and emits warnings', async () => {
-    const wire = Buffer.concat([encodeDeviceFrame(makeInfo()), Buffer.from([5, 1, 2, 0]), encodeDeviceFrame(makeSample(9))]);
-    const dec = new FrameDecoder();
-    const warnings: DecoderWarning[] = [];
-    dec.on('warning', (w: DecoderWarning) => warnings.push(w));
-    const chunks = [wire.subarray(0, 11), wire.subarray(11, 40), wire.subarray(40)];
-    const out: DeviceFrame[] = [];
-    for await (const f of Readable.from(chunks).pipe(dec)) out.push(f as DeviceFrame);
-    expect(out).toEqual([makeInfo(), makeSample(9)]);
-    expect(warnings.map((w) => w.code)).toEqual(['IMU_ERR_BAD_COBS']);
-    expect(dec.counters.frames).toBe(2);
   });
 });

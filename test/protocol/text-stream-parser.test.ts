@@ -1,12 +1,10 @@
 import { describe, it, expect } from 'vitest';
 import fc from 'fast-check';
-import { Readable } from 'node:stream';
 import {
   courseToEnu,
   MAX_TEXT_LINE,
   parseCourseLine,
   TextLineParserCore,
-  TextStreamParser,
   type TextRecord,
 } from '../../server/src/protocol/text-stream-parser.js';
 import { quatAngleBetween, quatFromAxisAngle, quatFromTwoVectors, quatRotate, quatRotateInverse, type Quat } from '../../server/src/math/quat.js';
@@ -135,15 +133,5 @@ describe('TextLineParserCore', () => {
         expect(core.counters.bytes).toBe(b.length);
       }),
     );
-  });
-});
-
-describe('TextStreamParser', () => {
-  it('emits records as a stream', async () => {
-    const out: TextRecord[] = [];
-    const p = new TextStreamParser();
-    for await (const r of Readable.from([Buffer.from('ACC: 1 2 3\nFLA'), Buffer.from('T 1 2 3\n')]).pipe(p)) out.push(r as TextRecord);
-    expect(out.map((r) => r.kind)).toEqual(['acc', 'flat']);
-    expect(p.counters.records).toBe(2);
   });
 });

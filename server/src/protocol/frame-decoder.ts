@@ -1,7 +1,7 @@
 /**
- * Wire bytes → frames (docs/protocol.md). `FrameDecoderCore` is the synchronous state machine
- * (offline tools decode dumps through it); `FrameDecoder` wraps it as a stream Transform
- * (bytes in, frame objects out, like the @serialport/parser-* packages).
+ * Wire bytes → frames (docs/protocol.md). `FrameDecoderCore` is a synchronous state machine with
+ * explicit state: `push(chunk, onFrame)`; the live path (`StreamDemux`) and the offline tools
+ * (dump reader) both drive it chunk by chunk, so no stream wrapper is needed.
  *
  * Guarantees: never throws on any input; memory is bounded (one MAX_WIRE_FRAME buffer — a run of
  * more bytes without a 0x00 is dropped whole and counted); every frame whose wire bytes are
@@ -17,7 +17,6 @@
  * like a short forward step: only the restarted `micros()` tells) is a device reset (`resets`,
  * warning IMU_ERR_DEVICE_RESET).
  */
-import { Transform, type TransformCallback } from 'node:stream';
 import { cobsDecodeInto } from './cobs.js';
 import { crc16 } from './crc16.js';
 import { MAX_PACKET, MIN_PACKET, parseDevicePayload, type DeviceFrame, type PayloadParser } from './frames.js';
@@ -219,28 +218,5 @@ export class FrameDecoderCore<F extends { kind: string } = DeviceFrame> {
     else if (code === 'IMU_ERR_BAD_COBS' || code === 'IMU_ERR_FRAME_TOO_LONG') c.resyncs++;
     else c.bad_frames++;
     this.onWarning?.({ code, message: MESSAGES[code] ?? code, offset });
-  }
-}
-
-/**
- * Stream form: write bytes, read frame objects. Emits `'warning'` (DecoderWarning) for each
- * dropped frame or reset; never emits `'error'` for bad input.
- */
-export class FrameDecoder<F extends { kind: string } = DeviceFrame> extends Transform {
-  readonly core: FrameDecoderCore<F>;
-
-  constructor(options: Omit<FrameDecoderOptions<F>, 'onWarning'> = {}) {
-    super({ writableObjectMode: false, readableObjectMode: true });
-    this.core = new FrameDecoderCore<F>({ ...options, onWarning: (w) => this.emit('warning', w) });
-  }
-
-  /** Live counters of the underlying core. */
-  get counters(): DecoderCounters {
-    return this.core.counters;
-  }
-
-  override _transform(chunk: Buffer, _enc: BufferEncoding, cb: TransformCallback): void {
-    this.core.push(chunk, (f) => this.push(f));
-    cb();
   }
 }

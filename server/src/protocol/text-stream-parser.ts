@@ -1,11 +1,10 @@
 /**
  * The course lab firmware's ASCII stream (/work/shared/course-lab-stream.md): one record per
  * `\n`-terminated line, space-separated, no checksum. `TextLineParserCore` turns bytes into typed
- * records synchronously; `TextStreamParser` is the stream form (bytes in, records out). Lines are
+ * records synchronously (driven chunk by chunk by `StreamDemux`). Lines are
  * bounded (MAX_TEXT_LINE bytes; a longer one is dropped and counted), unknown or malformed lines
  * are counted, never thrown on.
  */
-import { Transform, type TransformCallback } from 'node:stream';
 import { quatMultiply, quatNormalize, type Quat } from '../math/quat.js';
 import type { Vec3 } from '../math/vec3.js';
 
@@ -201,23 +200,4 @@ function latin1(b: Uint8Array, start: number, end: number): string {
   let s = '';
   for (let i = start; i < end; i++) s += String.fromCharCode(b[i]);
   return s;
-}
-
-/** Stream form of {@link TextLineParserCore}: write bytes, read `TextRecord` objects. */
-export class TextStreamParser extends Transform {
-  readonly core = new TextLineParserCore();
-
-  constructor() {
-    super({ writableObjectMode: false, readableObjectMode: true });
-  }
-
-  /** Live counters. */
-  get counters(): TextParserCounters {
-    return this.core.counters;
-  }
-
-  override _transform(chunk: Buffer, _enc: BufferEncoding, cb: TransformCallback): void {
-    this.core.push(chunk, (r) => this.push(r));
-    cb();
-  }
 }
