@@ -6,6 +6,7 @@ const DEG = Math.PI / 180;
 const CFG = {
   currentTau: 0.05, refTau: 20, normTh: 0.1, dipTh: 10 * DEG, newTime: 20, newFirstTime: 5, newMinGyr: 20 * DEG,
   minUndisturbedTime: 0.5, maxRejectionTime: 60, rejectionFactor: 2, muteFromStart: true, firstFieldWithoutRotation: true,
+  graded: false, trustFullBelow: 0.5, trustMuteAbove: 2, trustHeadingSigma: 0, trustHeadingTau: 1, trustRecoveryTime: 1, unverifiedGain: 0.5, unverifiedMuteAbove: 4,
 };
 const dt = 0.01;
 

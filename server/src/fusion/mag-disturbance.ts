@@ -8,6 +8,7 @@ import type { Vec3 } from '../math/vec3.js';
 import { ButterworthLowpass, type ButterworthLowpassState } from './butterworth-lowpass.js';
 import { ImuError } from '../errors.js';
 import { gainFromTau } from './first-order-gain.js';
+import { wrapAngle } from '../math/angle.js';
 
 /** Settings in SI units (angles rad). */
 export interface MagDisturbanceConfig {
@@ -42,6 +43,22 @@ export interface MagDisturbanceConfig {
    * counts without rotation. VQF counts it only while rotating faster than `newMinGyr`.
    */
   firstFieldWithoutRotation: boolean;
+  /** Graded trust (docs/fusion.md) instead of VQF's mute/half/full gain. */
+  graded: boolean;
+  /** Graded: deviation ratio (of the norm/dip tolerances) up to which the field gets full gain. */
+  trustFullBelow: number;
+  /** Graded: deviation ratio from which the field is muted. */
+  trustMuteAbove: number;
+  /** Graded: spread of the field heading (about its mean over `trustHeadingTau`) that halves the gain, rad (0 = not used). */
+  trustHeadingSigma: number;
+  /** Graded: time constant of that heading mean and spread, s. */
+  trustHeadingTau: number;
+  /** Graded: time for the gain to climb from 0 back to full once the evidence allows, s. */
+  trustRecoveryTime: number;
+  /** Graded: gain factor while the reference is unverified (learnt without rotation), for deviations below `unverifiedMuteAbove`. */
+  unverifiedGain: number;
+  /** Graded: deviation ratio from which an unverified reference's field is muted. */
+  unverifiedMuteAbove: number;
 }
 
 /** JSON state of a {@link MagDisturbanceDetector}. */
@@ -54,6 +71,14 @@ export interface MagDisturbanceState {
   candidateNorm: number;
   candidateDip: number;
   candidateT: number;
+  /** Graded gain factor now (0…1). */
+  trust: number;
+  /** Mean field heading in the 6D frame, rad. */
+  headMean: number;
+  /** Spread (variance) of the field heading about that mean, rad² (−1 = no sample yet). */
+  headVar: number;
+  /** Time the field matched the reference while rotating, s (verifies a reference learnt at rest). */
+  verifyT: number;
   filter: ButterworthLowpassState;
 }
 
@@ -71,12 +96,18 @@ export class MagDisturbanceDetector {
   private candidateNorm = -1;
   private candidateDip = 0;
   private candidateT = 0;
+  private trust = 0;
+  private headMean = 0;
+  private headVar = -1;
+  private verifyT = 0;
+  private kHead = 0;
 
   /** `dt`: mag sample period, s. */
   constructor(cfg: MagDisturbanceConfig, dt: number) {
     this.cfg = { ...cfg };
     this.filter = new ButterworthLowpass(2, cfg.currentTau, dt);
     this.kRef = gainFromTau(cfg.refTau, dt);
+    this.kHead = gainFromTau(cfg.trustHeadingTau, dt);
     this.rejectT = cfg.muteFromStart ? 0 : cfg.maxRejectionTime;
   }
 
@@ -85,6 +116,12 @@ export class MagDisturbanceDetector {
     this.cfg = { ...cfg };
     this.filter.configure(cfg.currentTau, dt);
     this.kRef = gainFromTau(cfg.refTau, dt);
+    this.kHead = gainFromTau(cfg.trustHeadingTau, dt);
+  }
+
+  /** The current heading gain factor of graded trust (0…1). */
+  get gain(): number {
+    return this.trust;
   }
 
   /** Learnt reference norm (µT, 0 = none yet) and dip (rad). */
@@ -107,6 +144,7 @@ export class MagDisturbanceDetector {
 
     if (Math.abs(n - this.refNorm) < c.normTh * this.refNorm && Math.abs(d - this.refDip) < c.dipTh) {
       this.undisturbedT += dt;
+      if (gyrRate >= c.newMinGyr) this.verifyT += dt;
       if (this.undisturbedT >= c.minUndisturbedTime) {
         this.disturbed = false;
         this.refNorm += this.kRef * (n - this.refNorm);
@@ -124,6 +162,9 @@ export class MagDisturbanceDetector {
       this.candidateNorm += this.kRef * (n - this.candidateNorm);
       this.candidateDip += this.kRef * (d - this.candidateDip);
       if (this.disturbed && (this.candidateT >= c.newTime || (this.refNorm === 0 && this.candidateT >= c.newFirstTime))) {
+        // A new field accepted after newTime of rotation is verified; the first field (maybe learnt
+        // at rest) has to match while rotating first.
+        this.verifyT = this.refNorm === 0 ? 0 : c.newFirstTime;
         this.refNorm = this.candidateNorm;
         this.refDip = this.candidateDip;
         this.disturbed = false;
@@ -135,15 +176,65 @@ export class MagDisturbanceDetector {
       this.candidateDip = d;
     }
 
+    let binary: number;
     if (this.disturbed) {
       if (this.rejectT <= c.maxRejectionTime) {
         this.rejectT += dt;
-        return 0;
+        binary = 0;
+      } else {
+        binary = 1 / c.rejectionFactor;
       }
-      return 1 / c.rejectionFactor;
+    } else {
+      this.rejectT = Math.max(this.rejectT - c.rejectionFactor * dt, 0);
+      binary = 1;
     }
-    this.rejectT = Math.max(this.rejectT - c.rejectionFactor * dt, 0);
-    return 1;
+    if (!c.graded) {
+      this.trust = binary;
+      return binary;
+    }
+    return this.gradedTrust(magEarth, n, d, dt);
+  }
+
+  /** Graded trust from the size of the deviation, the field heading's steadiness and the time since a disturbance. */
+  private gradedTrust(magEarth: Readonly<Vec3>, n: number, d: number, dt: number): number {
+    const c = this.cfg;
+    // Size: deviation as a ratio of the tolerances; no reference yet means no trusted field.
+    let w = 0;
+    let x = Infinity;
+    if (this.refNorm > 0) {
+      x = Math.max(Math.abs(n - this.refNorm) / (c.normTh * this.refNorm), Math.abs(d - this.refDip) / c.dipTh);
+      if (x <= c.trustFullBelow) w = 1;
+      else if (x < c.trustMuteAbove) {
+        const r = (c.trustMuteAbove - x) / (c.trustMuteAbove - c.trustFullBelow);
+        w = r * r;
+      }
+    }
+    // Duration: a disturbance outlasting maxRejectionTime is used at 1/rejectionFactor, as in VQF.
+    if (this.disturbed && this.rejectT > c.maxRejectionTime && w < 1 / c.rejectionFactor) w = 1 / c.rejectionFactor;
+    // Agreement with the gyro: in the gyro-propagated frame a homogeneous field keeps its heading;
+    // one that swings with the sensor's rotation does not.
+    const psi = Math.atan2(magEarth[0], magEarth[1]);
+    if (this.headVar < 0) {
+      this.headMean = psi;
+      this.headVar = 0;
+    } else {
+      const e = wrapAngle(psi - this.headMean);
+      this.headMean = wrapAngle(this.headMean + this.kHead * e);
+      this.headVar += this.kHead * (e * e - this.headVar);
+    }
+    // A reference learnt at rest may be the earth's field plus a magnet on the sensor: until rotation
+    // verifies it, deviations say as much about the reference as about the field, so a moderately
+    // deviating field is used at reduced gain (its error averages out as the sensor turns).
+    if (this.refNorm > 0 && this.verifyT < c.newFirstTime && x < c.unverifiedMuteAbove && w < c.unverifiedGain) w = c.unverifiedGain;
+    if (c.trustHeadingSigma > 0) w /= 1 + this.headVar / (c.trustHeadingSigma * c.trustHeadingSigma);
+    // Trust drops at once and climbs back over trustRecoveryTime.
+    if (w > this.trust) {
+      const up = c.trustRecoveryTime > 0 ? this.trust + dt / c.trustRecoveryTime : w;
+      this.trust = up < w ? up : w;
+    } else {
+      this.trust = w;
+    }
+    return this.trust;
   }
 
   reset(): void {
@@ -156,6 +247,10 @@ export class MagDisturbanceDetector {
     this.candidateNorm = -1;
     this.candidateDip = 0;
     this.candidateT = 0;
+    this.trust = 0;
+    this.headMean = 0;
+    this.headVar = -1;
+    this.verifyT = 0;
   }
 
   getState(): MagDisturbanceState {
@@ -168,6 +263,10 @@ export class MagDisturbanceDetector {
       candidateNorm: this.candidateNorm,
       candidateDip: this.candidateDip,
       candidateT: this.candidateT,
+      trust: this.trust,
+      headMean: this.headMean,
+      headVar: this.headVar,
+      verifyT: this.verifyT,
       filter: this.filter.getState(),
     };
   }
@@ -185,5 +284,9 @@ export class MagDisturbanceDetector {
     this.candidateNorm = Number(s.candidateNorm);
     this.candidateDip = Number(s.candidateDip);
     this.candidateT = Number(s.candidateT);
+    this.trust = Number.isFinite(s.trust) ? s.trust : 0;
+    this.headMean = Number.isFinite(s.headMean) ? s.headMean : 0;
+    this.headVar = Number.isFinite(s.headVar) ? s.headVar : -1;
+    this.verifyT = Number.isFinite(s.verifyT) ? s.verifyT : 0;
   }
 }

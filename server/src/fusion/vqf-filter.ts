@@ -42,6 +42,11 @@ export interface VqfParams {
    * motion move the bias estimate more, which costs inclination on real recordings).
    */
   biasSigmaMotion: number;
+  /**
+   * `biasSigmaMotion` of a 6D filter (one that has not received a magnetometer sample yet), °/s
+   * (default 0.1, the paper's: the smaller 9D value is not chosen for 6D accuracy, see docs/fusion.md).
+   */
+  biasSigmaMotion6D: number;
   /** Relative weight of the vertical bias pull in motion (default 1e-4). */
   biasVerticalForgettingFactor: number;
   /** Steady bias uncertainty at rest, °/s (default 0.03). */
@@ -86,6 +91,29 @@ export interface VqfParams {
    */
   magFirstFieldWithoutRotation: boolean;
   /**
+   * Deviation: graded magnetometer trust (docs/fusion.md): the heading gain falls continuously with
+   * the size of the norm/dip deviation, the unsteadiness of the field heading and recovers over
+   * `magTrustRecoveryTime` (default true; VQF: false, gain 0, 1/`magRejectionFactor` or 1).
+   */
+  magGradedTrust: boolean;
+  /** Graded: deviation, as a ratio of `magNormTh`/`magDipTh`, up to which the gain is full (default 0.5). */
+  magTrustFullBelow: number;
+  /** Graded: deviation ratio from which the field is muted (default 2). */
+  magTrustMuteAbove: number;
+  /** Graded: spread of the field heading that halves the gain, ° (default 8; 0 = not used). */
+  magTrustHeadingSigma: number;
+  /** Graded: time constant of the field heading's mean and spread, s (default 1). */
+  magTrustHeadingTau: number;
+  /** Graded: time for the gain to climb from 0 to full, s (default 1). */
+  magTrustRecoveryTime: number;
+  /**
+   * Graded: gain factor for a field deviating from a reference not yet verified by rotation (the
+   * first field, learnt at rest, may include a magnet on the sensor), default 0.5.
+   */
+  magTrustUnverifiedGain: number;
+  /** Graded: deviation ratio from which such a field is muted all the same (default 4). */
+  magTrustUnverifiedMuteAbove: number;
+  /**
    * How long a magnetometer sample keeps correcting heading on the following IMU samples, s
    * (default 0.05). The device's AK8963 runs at 100 Hz under a 1 kHz IMU: the last sample is held,
    * carried along with the gyro in the almost-inertial frame, so sparse and repeated mag input
@@ -104,6 +132,7 @@ export const DEFAULT_VQF_PARAMS: Readonly<VqfParams> = Object.freeze({
   biasForgettingTime: 100,
   biasClip: 2,
   biasSigmaMotion: 0.06,
+  biasSigmaMotion6D: 0.1,
   biasVerticalForgettingFactor: 1e-4,
   biasSigmaRest: 0.03,
   restMinT: 1.5,
@@ -122,6 +151,14 @@ export const DEFAULT_VQF_PARAMS: Readonly<VqfParams> = Object.freeze({
   magRejectionFactor: 2,
   magMuteFromStart: true,
   magFirstFieldWithoutRotation: true,
+  magGradedTrust: true,
+  magTrustFullBelow: 0.5,
+  magTrustMuteAbove: 2,
+  magTrustHeadingSigma: 8,
+  magTrustHeadingTau: 1,
+  magTrustRecoveryTime: 1,
+  magTrustUnverifiedGain: 0.5,
+  magTrustUnverifiedMuteAbove: 4,
   magHoldTime: 0.05,
 });
 
@@ -133,8 +170,10 @@ export const DEFAULT_VQF_PARAMS: Readonly<VqfParams> = Object.freeze({
 export const REFERENCE_VQF_PARAMS: Readonly<VqfParams> = Object.freeze({
   ...DEFAULT_VQF_PARAMS,
   biasSigmaMotion: 0.1,
+  biasSigmaMotion6D: 0.1,
   magMuteFromStart: false,
   magFirstFieldWithoutRotation: false,
+  magGradedTrust: false,
   magHoldTime: 0,
 });
 
@@ -156,6 +195,8 @@ export interface VqfState {
   kMagInit: number;
   /** Last mag sample in the almost-inertial frame, µT. */
   heldMag: number[];
+  /** Whether a magnetometer sample has been received (9D bias settings). */
+  magSeen?: boolean;
   /** Age of `heldMag`, s (a large value = none). */
   heldMagAge: number;
   accLp: ButterworthLowpassState;
@@ -170,8 +211,8 @@ const MAX_COEFF_DT = 0.1;
 /** Relative change of the period that triggers new coefficients. */
 const DT_TOLERANCE = 0.01;
 
-const BOOL_PARAMS = new Set(['motionBiasEstEnabled', 'restBiasEstEnabled', 'magDistRejectionEnabled', 'magMuteFromStart', 'magFirstFieldWithoutRotation']);
-const NONNEG_PARAMS = new Set(['magHoldTime', 'magCurrentTau', 'magNewFirstTime', 'magNewMinGyr', 'magMinUndisturbedTime', 'magMaxRejectionTime', 'restMinT', 'biasVerticalForgettingFactor']);
+const BOOL_PARAMS = new Set(['motionBiasEstEnabled', 'restBiasEstEnabled', 'magDistRejectionEnabled', 'magMuteFromStart', 'magFirstFieldWithoutRotation', 'magGradedTrust']);
+const NONNEG_PARAMS = new Set(['magHoldTime', 'magTrustFullBelow', 'magTrustHeadingSigma', 'magTrustHeadingTau', 'magTrustRecoveryTime', 'magTrustUnverifiedGain', 'magTrustUnverifiedMuteAbove', 'magCurrentTau', 'magNewFirstTime', 'magNewMinGyr', 'magMinUndisturbedTime', 'magMaxRejectionTime', 'restMinT', 'biasVerticalForgettingFactor']);
 
 export class VqfFilter implements OrientationFilter {
   readonly name = 'vqf';
@@ -196,6 +237,7 @@ export class VqfFilter implements OrientationFilter {
   private readonly q6: Quat = [1, 0, 0, 0];
   private readonly heldMag: Vec3 = [0, 0, 0];
   private heldMagAge = Number.MAX_VALUE;
+  private magSeen = false;
 
   constructor(params: Partial<VqfParams> = {}) {
     this.params = validate({ ...DEFAULT_VQF_PARAMS, ...params });
@@ -219,6 +261,10 @@ export class VqfFilter implements OrientationFilter {
     if (mag !== null) {
       const mn = mag[0] * mag[0] + mag[1] * mag[1] + mag[2] * mag[2];
       if (mn > 0 && Number.isFinite(mn)) {
+        if (!this.magSeen) {
+          this.magSeen = true;
+          this.biasEstimator.configure(this.biasConfig(), this.dt);
+        }
         rotate(this.gyrQuat, mag, this.heldMag);
         this.heldMagAge = 0;
         this.updateMag(this.heldMag);
@@ -391,6 +437,8 @@ export class VqfFilter implements OrientationFilter {
     this.kMagInit = 1;
     this.heldMag.fill(0);
     this.heldMagAge = Number.MAX_VALUE;
+    this.magSeen = false;
+    this.biasEstimator.configure(this.biasConfig(), this.dt > 0 ? this.dt : 0.01);
     this.accLpFilter.reset();
     this.restDetector.reset();
     this.biasEstimator.reset();
@@ -409,6 +457,7 @@ export class VqfFilter implements OrientationFilter {
       kMagInit: this.kMagInit,
       heldMag: [...this.heldMag],
       heldMagAge: this.heldMagAge,
+      magSeen: this.magSeen,
       accLp: this.accLpFilter.getState(),
       rest: this.restDetector.getState(),
       bias: this.biasEstimator.getState(),
@@ -435,6 +484,7 @@ export class VqfFilter implements OrientationFilter {
     this.sinceMag = Number(s.sinceMag);
     for (let i = 0; i < 3; i++) this.heldMag[i] = Number(s.heldMag?.[i] ?? 0);
     this.heldMagAge = Number.isFinite(s.heldMagAge) ? (s.heldMagAge as number) : Number.MAX_VALUE;
+    this.magSeen = s.magSeen === true;
     for (let i = 0; i < 3; i++) this.rate[i] = Number(s.rate?.[i] ?? 0);
     this.magDt = s.magDt as number;
     if ((s.dt as number) > 0) this.setup(s.dt as number);
@@ -464,7 +514,7 @@ export class VqfFilter implements OrientationFilter {
       sigmaInit: p.biasSigmaInit * DEG,
       forgettingTime: p.biasForgettingTime,
       clip: p.biasClip * DEG,
-      sigmaMotion: p.biasSigmaMotion * DEG,
+      sigmaMotion: (this.magSeen ? p.biasSigmaMotion : p.biasSigmaMotion6D) * DEG,
       verticalForgettingFactor: p.biasVerticalForgettingFactor,
       sigmaRest: p.biasSigmaRest * DEG,
     };
@@ -485,6 +535,14 @@ export class VqfFilter implements OrientationFilter {
       rejectionFactor: p.magRejectionFactor,
       muteFromStart: p.magMuteFromStart,
       firstFieldWithoutRotation: p.magFirstFieldWithoutRotation,
+      graded: p.magGradedTrust,
+      trustFullBelow: p.magTrustFullBelow,
+      trustMuteAbove: p.magTrustMuteAbove,
+      trustHeadingSigma: p.magTrustHeadingSigma * DEG,
+      trustHeadingTau: p.magTrustHeadingTau,
+      trustRecoveryTime: p.magTrustRecoveryTime,
+      unverifiedGain: p.magTrustUnverifiedGain,
+      unverifiedMuteAbove: p.magTrustUnverifiedMuteAbove,
     };
   }
 }
@@ -503,6 +561,7 @@ function validate(p: VqfParams): VqfParams {
     }
   }
   checkOption(p.magRejectionFactor >= 1, 'magRejectionFactor', 'must be ≥ 1');
+  checkOption(p.magTrustMuteAbove > p.magTrustFullBelow, 'magTrustMuteAbove', 'must be > magTrustFullBelow');
   return p;
 }
 
