@@ -32,12 +32,14 @@ export const CONFIGS: Config[] = [
   { name: 'default', about: 'all defaults', params: {} },
   { name: 'reference', about: 'every deviation off (REFERENCE_VQF_PARAMS)', params: REFERENCE_VQF_PARAMS },
   { name: '-graded', about: 'magGradedTrust off (binary VQF rejection)', params: { magGradedTrust: false } },
+  { name: '-headingCheck', about: 'graded, without the heading-steadiness term', params: { magTrustHeadingSigma: 0 } },
+  { name: '-unverified', about: 'graded, an unverified reference gets no reduced gain', params: { magTrustUnverifiedGain: 0 } },
   { name: '-muteFromStart', about: 'magMuteFromStart off', params: { magMuteFromStart: false } },
   { name: '-firstFieldNoRot', about: 'magFirstFieldWithoutRotation off', params: { magFirstFieldWithoutRotation: false } },
   { name: 'sigmaMotion0.1', about: 'biasSigmaMotion 0.1 (VQF)', params: { biasSigmaMotion: 0.1 } },
   { name: '-hold', about: 'magHoldTime 0 (VQF)', params: { magHoldTime: 0 } },
   { name: '6D default', about: '6D, defaults', params: {}, sixD: true },
-  { name: '6D sigmaMotion0.1', about: '6D, biasSigmaMotion6D 0.1 (VQF)', params: { biasSigmaMotion6D: 0.1 } as Partial<VqfParams>, sixD: true },
+  { name: '6D sigmaMotion0.06', about: '6D, biasSigmaMotion6D 0.06 (the 9D value)', params: { biasSigmaMotion6D: 0.06 }, sixD: true },
   { name: '6D reference', about: '6D, REFERENCE_VQF_PARAMS', params: REFERENCE_VQF_PARAMS, sixD: true },
 ];
 

@@ -13,6 +13,7 @@ its default parameters, one IMU sample per row, the magnetometer on every row (a
 paper's BROAD evaluation), sample period 1/sampling_rate_hz.
 """
 import argparse
+import importlib.metadata
 import base64
 import gzip
 import json
@@ -97,7 +98,7 @@ def broad_score(est, tr, six_d):
 
 
 def cmd_baseline(args):
-    out = {'source': 'reference VQF (PyPI vqf %s, default parameters, mag on every row)' % getattr(vqf, '__version__', '?'),
+    out = {'source': 'reference VQF (PyPI vqf %s, default parameters, mag on every row)' % importlib.metadata.version('vqf'),
            '9D': {}, '6D': {}}
     for path in args.trials:
         tr = read_trial(path)

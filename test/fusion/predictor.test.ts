@@ -1,5 +1,5 @@
 import { describe, it, expect } from 'vitest';
-import { AngularRateEstimator, predictOrientation } from '../../server/src/fusion/predictor.js';
+import { AngularRateEstimator, DampedAccelerationPredictor, predictOrientation } from '../../server/src/fusion/predictor.js';
 import { quatAngleBetween, quatFromAxisAngle, quatIntegrateGyro, quatMultiply, type Quat } from '../../server/src/math/quat.js';
 import type { Vec3 } from '../../server/src/math/vec3.js';
 
@@ -69,5 +69,28 @@ describe('AngularRateEstimator', () => {
     est.reset();
     expect(est.getRate()).toEqual([0, 0, 0]);
     expect(() => new AngularRateEstimator({ tau: -1 })).toThrowError(expect.objectContaining({ code: 'IMU_ERR_BAD_OPTION' }));
+  });
+});
+
+describe('DampedAccelerationPredictor', () => {
+  it('equals constant-rate prediction for a constant rate, and approaches ½·α·h² for a long damping time', () => {
+    const p = new DampedAccelerationPredictor();
+    for (let i = 0; i < 100; i++) p.update([0.5, -0.2, 1], 0.001);
+    const a = p.predict(q0, [0.5, -0.2, 1], 0.04);
+    const b = predictOrientation(q0, [0.5, -0.2, 1], 0.04);
+    for (let k = 0; k < 4; k++) expect(a[k]).toBeCloseTo(b[k], 12);
+    // A rate ramp of 10 rad/s² about z: the estimate converges to it; with τd ≫ h the step is ½·α·h².
+    const slow = new DampedAccelerationPredictor({ dampingTime: 1e6 });
+    for (let i = 0; i < 200; i++) slow.update([0, 0, 10 * i * 0.001], 0.001);
+    expect(slow.getAccel()[2]).toBeCloseTo(10, 6);
+    const r = slow.predict([1, 0, 0, 0], [0, 0, 0], 0.04);
+    expect(2 * Math.atan2(r[3], r[0])).toBeCloseTo(0.5 * 10 * 0.04 * 0.04, 6);
+    // Damped (τd = 60 ms): less than the undamped ½·α·h², more than nothing.
+    const damped = new DampedAccelerationPredictor();
+    for (let i = 0; i < 200; i++) damped.update([0, 0, 10 * i * 0.001], 0.001);
+    const d = 2 * Math.atan2(damped.predict([1, 0, 0, 0], [0, 0, 0], 0.04)[3], 1);
+    expect(d).toBeGreaterThan(0.6 * 0.008);
+    expect(d).toBeLessThan(0.008);
+    expect(() => new DampedAccelerationPredictor({ dampingTime: 0 })).toThrowError(expect.objectContaining({ code: 'IMU_ERR_BAD_OPTION' }));
   });
 });

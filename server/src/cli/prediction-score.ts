@@ -1,6 +1,6 @@
 /** Scores orientation prediction: the estimate pushed `horizon` ahead against the reference `horizon` later. */
 import { quatSlerp, type Quat } from '../math/quat.js';
-import { predictOrientation } from '../fusion/predictor.js';
+import { DampedAccelerationPredictor } from '../fusion/predictor.js';
 import type { Vec3 } from '../math/vec3.js';
 import { scoreQuats, type ErrorScore } from '../dataset/broad-metric.js';
 import type { Trial } from '../dataset/trial-reader.js';
@@ -42,17 +42,19 @@ export interface PredictionScore {
   removed_deg: number;
 }
 
-/** Predicts every estimate `horizonMs` ahead with its own rate (constant-rate extrapolation) and scores both ways. */
+/** Predicts every estimate `horizonMs` ahead from its rate and damped angular acceleration (as the pipeline does) and scores both ways. */
 export function scorePrediction(run: FilterRun, trial: Trial, horizonMs: number, sixD: boolean): PredictionScore {
   const h = horizonMs / 1000;
   const n = trial.length;
   const pred = new Float64Array(4 * n);
   const q: Quat = [1, 0, 0, 0];
   const r: Vec3 = [0, 0, 0];
+  const predictor = new DampedAccelerationPredictor();
   for (let i = 0; i < n; i++) {
     for (let c = 0; c < 4; c++) q[c] = run.quats[4 * i + c];
     for (let c = 0; c < 3; c++) r[c] = run.rates[3 * i + c];
-    predictOrientation(q, r, h, q);
+    predictor.update(r, i > 0 ? trial.t[i] - trial.t[i - 1] : 0);
+    predictor.predict(q, r, h, q);
     pred.set(q, 4 * i);
   }
   const { ref, mask } = shiftedReference(trial, h);

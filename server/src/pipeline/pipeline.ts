@@ -5,7 +5,7 @@
 import { ImuError, type ImuErrorCode } from '../errors.js';
 import type { Quat } from '../math/quat.js';
 import type { Vec3 } from '../math/vec3.js';
-import { predictOrientation } from '../fusion/predictor.js';
+import { DampedAccelerationPredictor, predictOrientation } from '../fusion/predictor.js';
 import type { ImuSample } from '../sample.js';
 import { PACKAGE_VERSION } from '../package-info.js';
 import type { ByteSource, SourceStatus } from '../sources/byte-source.js';
@@ -109,6 +109,8 @@ export class Pipeline {
   private readonly serverLog: NonNullable<PipelineOptions['log']>;
   private predict: Predict = { enabled: false, horizon_ms: 20 };
   private readonly qPred: Quat = [1, 0, 0, 0];
+  /** Angular acceleration of the main filter's rate, for prediction. */
+  private readonly predictor = new DampedAccelerationPredictor();
   private readonly qOutPred: Quat = [1, 0, 0, 0];
   private sink: MessageSink | null = null;
   private timers: NodeJS.Timeout[] = [];
@@ -368,6 +370,7 @@ export class Pipeline {
     bank.update(s);
     const q = bank.quat();
     this.decimator.add(s, q);
+    this.predictor.update(bank.rateOf(), s.dt);
     if (this.outputs.length > 0) this.feedOutputs(s.seq, s.tUs, q, bank.rateOf());
     const sink = this.sink;
     if (sink === null || sink.clientCount === 0) return;
@@ -385,7 +388,7 @@ export class Pipeline {
       t_host_ms: Date.now(),
     };
     if (this.predict.enabled) {
-      msg.q_pred = predictOrientation(q, rate, this.predict.horizon_ms / 1000, this.qPred);
+      msg.q_pred = this.predictor.predict(q, rate, this.predict.horizon_ms / 1000, this.qPred);
       msg.predict_ms = this.predict.horizon_ms;
     }
     if (bank.compareNames.length > 0) msg.compare = bank.compareQuats();
@@ -400,7 +403,7 @@ export class Pipeline {
     u.q = q;
     u.rate = rate;
     u.predictMs = this.predict.enabled ? this.predict.horizon_ms : 0;
-    u.qOut = this.predict.enabled ? predictOrientation(q, rate, this.predict.horizon_ms / 1000, this.qOutPred) : q;
+    u.qOut = this.predict.enabled ? this.predictor.predict(q, rate, this.predict.horizon_ms / 1000, this.qOutPred) : q;
     for (const o of this.outputs) {
       try {
         o.update(u);
