@@ -38,6 +38,7 @@ export type ImuErrorCode =
   | 'IMU_ERR_DEVICE_WRITE'
   | 'IMU_ERR_DEVICE_NO_REPLY'
   | 'IMU_ERR_DEVICE_REFUSED'
+  | 'IMU_ERR_TOKEN'
   // Page-side (web/js/ws-client.js): a command could not reach the bridge or got no reply.
   | 'IMU_ERR_DISCONNECTED'
   | 'IMU_ERR_TIMEOUT'

@@ -91,7 +91,8 @@ describe('WsHub', () => {
     await setup({ allowOrigins: ['http://tools.local:9000'] });
     await expect(connect('http://evil.example')).rejects.toThrow('HTTP 403');
     await expect(connect(null)).rejects.toThrow('HTTP 403');
-    expect(logs.filter((l) => l.startsWith('IMU_ERR_ORIGIN'))).toHaveLength(2);
+    // Both refused; the log says so once within its 5 s window (a flood is summarised, not repeated).
+    expect(logs.filter((l) => l.startsWith('IMU_ERR_ORIGIN'))).toEqual([expect.stringContaining('"http://evil.example"')]);
     (await connect('http://tools.local:9000')).ws.close();
     (await connect(`http://localhost:${h.port}`)).ws.close();
   });

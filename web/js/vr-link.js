@@ -3,6 +3,7 @@
  * `/api/vr-link` with the view's URL(s) and a QR code (SVG) of the first; on a loopback bind
  * that route does not exist and nothing is shown.
  */
+import { tokenQuery } from './ws-client.js';
 
 /**
  * Fills `box` with the QR code and URL, or leaves it hidden.
@@ -12,7 +13,7 @@
 export async function showVrLink(box) {
   let link;
   try {
-    const res = await fetch('/api/vr-link', { cache: 'no-store' });
+    const res = await fetch(`/api/vr-link${tokenQuery()}`, { cache: 'no-store' });
     if (!res.ok) return null;
     link = await res.json();
   } catch {

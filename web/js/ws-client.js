@@ -106,7 +106,17 @@ export class BridgeSocket {
   }
 }
 
-/** The bridge's WebSocket URL for a page served by the bridge. */
+/** The bridge's WebSocket URL for a page served by the bridge (with the page's access token on a network bind). */
 export function bridgeUrl(loc = window.location) {
-  return `${loc.protocol === 'https:' ? 'wss:' : 'ws:'}//${loc.host}/ws`;
+  return `${loc.protocol === 'https:' ? 'wss:' : 'ws:'}//${loc.host}/ws${tokenQuery(loc)}`;
+}
+
+/**
+ * `?token=…` of the page's own URL, or '' (loopback binds need none).
+ * @param {{ search: string }} [loc]
+ * @returns {string}
+ */
+export function tokenQuery(loc = window.location) {
+  const token = new URLSearchParams(loc.search).get('token');
+  return token ? `?token=${encodeURIComponent(token)}` : '';
 }

@@ -106,7 +106,10 @@ async function serve(o: ServeOptions, io: CliIo): Promise<void> {
     outputs.push(new SlimeVrSender({ ...target, position: o.slimevrPosition as SlimePosition, deviceName: st.serialNumber ?? st.name }));
   }
   if (!isLoopbackHost(o.host)) {
-    io.err(`warning: listening on ${o.host}: anyone on your network can open the page and control the tracker`);
+    io.err(
+      `warning: listening on ${o.host}: anyone on your network can load the page; the live orientation, the controls ` +
+        `(filters, recordings into ${o.recordDir}, calibration, the device's settings) need the access token in the printed URL — share it only with people you trust`,
+    );
   }
   const bridge = await startBridge({
     source,
@@ -122,7 +125,7 @@ async function serve(o: ServeOptions, io: CliIo): Promise<void> {
   });
   io.out(`imu-bridge: ${source.kind} ${source.status().name} → open ${bridge.url}`);
   for (const out of outputs) io.out(`imu-bridge: ${String(out.status().kind)} → udp ${String(out.status().target)}`);
-  printVrLink(vrViewUrls(bridge.http.host, bridge.http.port), io);
+  printVrLink(vrViewUrls(bridge.http.host, bridge.http.port, bridge.http.accessToken === null ? {} : { token: bridge.http.accessToken }), io);
   await io.interrupted();
   io.err('stopping…');
   const closing = (async () => {

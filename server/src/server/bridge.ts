@@ -31,7 +31,7 @@ export interface Bridge {
   http: HttpServerHandle;
   hub: WsHub;
   pipeline: Pipeline;
-  /** Page URL, `http://HOST:PORT/`. */
+  /** Page URL, `http://HOST:PORT/` (with `?token=…` on a non-loopback bind). */
   url: string;
   /** Stops source, recording (flushed), clients and server. Idempotent. */
   close(): Promise<void>;
@@ -48,7 +48,7 @@ export async function startBridge(o: BridgeOptions): Promise<Bridge> {
     port,
     webDir,
     // The VR view's address for a phone (empty on a loopback bind); the page shows it as a QR code.
-    jsonRoutes: { '/api/vr-link': (h) => vrLinkBody(vrViewUrls(h.host, h.port)) },
+    jsonRoutes: { '/api/vr-link': (h) => vrLinkBody(vrViewUrls(h.host, h.port, h.accessToken === null ? {} : { token: h.accessToken })) },
   });
   const hub = new WsHub(
     http,
@@ -65,7 +65,7 @@ export async function startBridge(o: BridgeOptions): Promise<Bridge> {
     http,
     hub,
     pipeline,
-    url: `${http.origin}/`,
+    url: `${http.origin}/${http.accessToken === null ? '' : `?token=${http.accessToken}`}`,
     close: () =>
       (closing ??= (async () => {
         await pipeline.stop();

@@ -1,4 +1,5 @@
 /** The HTTP server: serves web/, the two vendored browser libraries and a few small JSON answers, nothing else. */
+import { randomBytes, timingSafeEqual } from 'node:crypto';
 import { createServer, type IncomingMessage, type Server, type ServerResponse } from 'node:http';
 import { createReadStream, promises as fsp } from 'node:fs';
 import { join } from 'node:path';
@@ -18,6 +19,11 @@ export interface HttpServerOptions {
   webDir?: string;
   /** JSON answers by exact path (e.g. `/api/vr-link`), computed per request from the handle. */
   jsonRoutes?: Readonly<Record<string, (h: HttpServerHandle) => unknown>>;
+  /**
+   * Access token required on the WebSocket upgrade and the JSON routes (`?token=`). Default: a
+   * fresh random one for a non-loopback bind, none on loopback (where the Host and Origin checks suffice).
+   */
+  accessToken?: string | null;
 }
 
 /** A listening server. */
@@ -29,7 +35,23 @@ export interface HttpServerHandle {
   origin: string;
   /** Host names (with port) that may appear in a request's Host header / Origin. */
   hostNames: string[];
+  /** The per-run access token (non-loopback binds), null when none is required. */
+  accessToken: string | null;
   close(): Promise<void>;
+}
+
+/** True when `req` carries `token` in its query (compared in constant time). */
+export function hasAccessToken(req: IncomingMessage, token: string): boolean {
+  const q = (req.url ?? '').split('#')[0].split('?')[1] ?? '';
+  const given = new URLSearchParams(q).get('token') ?? '';
+  const a = Buffer.from(given, 'utf8');
+  const b = Buffer.from(token, 'utf8');
+  return a.length === b.length && timingSafeEqual(a, b);
+}
+
+/** A new access token: 128 random bits, URL-safe. */
+export function newAccessToken(): string {
+  return randomBytes(16).toString('base64url');
 }
 
 /** True for 127.0.0.0/8, ::1 and localhost. */
@@ -62,6 +84,7 @@ export async function startHttpServer(opts: HttpServerOptions): Promise<HttpServ
     port: 0,
     origin: '',
     hostNames: [],
+    accessToken: opts.accessToken !== undefined ? opts.accessToken : isLoopbackHost(host) ? null : newAccessToken(),
     close: () =>
       new Promise<void>((res) => {
         handle.server.closeAllConnections();
@@ -114,6 +137,11 @@ async function handleRequest(
   const rawPath = (req.url ?? '/').split('?')[0].split('#')[0];
   const route = Object.hasOwn(jsonRoutes, rawPath) ? jsonRoutes[rawPath] : undefined;
   if (route !== undefined) {
+    // The JSON answers name the view's tokened URL: never hand them out without the token.
+    if (h.accessToken !== null && !hasAccessToken(req, h.accessToken)) {
+      sendError(res, h, 401, 'access token required (open the URL the bridge printed)');
+      return;
+    }
     const body = Buffer.from(JSON.stringify(route(h)), 'utf8');
     writeHead(res, h, 200, 'application/json; charset=utf-8', body.length);
     res.end(req.method === 'HEAD' ? undefined : body);

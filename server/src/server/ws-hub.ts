@@ -10,10 +10,13 @@ import { ImuError, type ImuErrorCode } from '../errors.js';
 import { MAX_MESSAGE_BYTES, parseClientMessage, type Command, type CommandId } from './command-schema.js';
 import { TokenBucket } from './token-bucket.js';
 import type { HttpServerHandle } from './http-server.js';
-import { isLoopbackHost } from './http-server.js';
+import { hasAccessToken, isLoopbackHost } from './http-server.js';
 
 /** Log levels as on the page. */
 export type LogLevel = 'info' | 'warn' | 'error';
+
+/** Least time between two log lines about refused upgrades of one kind, ms. */
+const REFUSED_LOG_MS = 5000;
 
 /** Hub tuning; all optional. */
 export interface WsHubOptions {
@@ -153,6 +156,23 @@ export class WsHub {
     await new Promise<void>((res) => this.wss.close(() => res()));
   }
 
+  /** Refused upgrades, logged at most once per code and {@link REFUSED_LOG_MS}, with a count of those in between (a flood cannot flood the log). */
+  private readonly refused = new Map<ImuErrorCode, { lastMs: number; suppressed: number }>();
+
+  private refusedLog(code: ImuErrorCode, message: string): void {
+    const now = Date.now();
+    const r = this.refused.get(code) ?? { lastMs: -Infinity, suppressed: 0 };
+    this.refused.set(code, r);
+    if (now - r.lastMs < REFUSED_LOG_MS) {
+      r.suppressed++;
+      return;
+    }
+    const more = r.suppressed > 0 ? ` (and ${r.suppressed} more like it in the last ${Math.round((now - r.lastMs) / 1000)} s)` : '';
+    r.lastMs = now;
+    r.suppressed = 0;
+    this.handlers.log('warn', `${code}: ${message}${more}`, code);
+  }
+
   private upgrade(req: IncomingMessage, socket: Duplex, head: Buffer): void {
     socket.on('error', () => socket.destroy());
     const path = (req.url ?? '').split('?')[0];
@@ -164,9 +184,18 @@ export class WsHub {
       refuse(socket, 421, 'Misdirected Request');
       return;
     }
+    const token = this.http.accessToken;
+    if (token !== null && !hasAccessToken(req, token)) {
+      this.refusedLog('IMU_ERR_TOKEN', `refused WebSocket without the access token (${req.socket.remoteAddress ?? '?'}): open the URL the bridge printed`);
+      refuse(socket, 401, 'Unauthorized');
+      return;
+    }
     const origin = req.headers.origin;
-    if (origin === undefined || !this.origins.has(origin)) {
-      this.handlers.log('warn', `IMU_ERR_ORIGIN: refused WebSocket from origin ${JSON.stringify(origin ?? null)} (${req.socket.remoteAddress ?? '?'})`, 'IMU_ERR_ORIGIN');
+    // On a network bind the page may be opened under any of the machine's addresses: its own
+    // origin is the Host it was loaded from (the token, not the Origin, is the protection there).
+    const sameOrigin = token !== null && origin === `http://${(req.headers.host ?? '').toLowerCase()}`;
+    if (origin === undefined || !(this.origins.has(origin) || sameOrigin)) {
+      this.refusedLog('IMU_ERR_ORIGIN', `refused WebSocket from origin ${JSON.stringify(origin ?? null)} (${req.socket.remoteAddress ?? '?'})`);
       refuse(socket, 403, 'Forbidden');
       return;
     }
