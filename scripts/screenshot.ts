@@ -39,10 +39,11 @@ async function main(): Promise<void> {
     await page.setViewportSize({ width: 1280, height: 720 });
     for (const mode of ['mono', 'stereo', 'lens']) {
       await page.goto(`${bridge.url}vr.html?mode=${mode}`);
+      const drawBy = Date.now() + 120_000;
       for (;;) {
         const frames = (await page.evaluate('window.__vr && window.__vr.view.appliedMessage ? window.__vr.view.frames : 0')) as number;
         if (frames > 5) break;
-        if (Date.now() > deadline + 120_000) throw new Error(`VR view (${mode}) did not draw`);
+        if (Date.now() > drawBy) throw new Error(`VR view (${mode}) did not draw: ${String(await page.evaluate('JSON.stringify({ frames: window.__vr && window.__vr.view.frames, orientations: window.__vr && window.__vr.orientations, connected: window.__vr && window.__vr.connected })'))} ${browser.errors.join('; ')}`);
         await page.waitForTimeout(200);
       }
       // The figures stay in the corner; the settings panel is folded.

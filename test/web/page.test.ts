@@ -362,6 +362,22 @@ describe('page against serve --replay', () => {
     expect(text.match(/IMU_ERR_BAD_OPTION/g)).toHaveLength(1);
   });
 
+  it('the VR tab draws the head-tracked VR view with its panel, and hides it again (test/web/vr-view.test.ts tests the view itself)', { timeout: 90_000 }, async () => {
+    await page.click('[data-view=vr]');
+    const vrFrames = (): Promise<number> => page.evaluate('window.__imu.vr.view ? window.__imu.vr.view.frames : 0') as Promise<number>;
+    await expect.poll(vrFrames, { timeout: STEP_TIMEOUT, interval: 100 }).toBeGreaterThan(3);
+    expect(await page.isVisible('#vr-panel')).toBe(true);
+    expect(await page.isVisible('#vr-hud')).toBe(true);
+    expect(await page.isVisible('#log-panel')).toBe(false);
+    await page.selectOption('#vr-mode', 'lens');
+    const f0 = await vrFrames();
+    await expect.poll(vrFrames, { timeout: STEP_TIMEOUT, interval: 100 }).toBeGreaterThan(f0 + 1);
+    await page.click('[data-view=head]');
+    expect(await page.isVisible('#vr-panel')).toBe(false);
+    expect(await page.isVisible('#log-panel')).toBe(true);
+    expect(browser.errors).toEqual([]);
+  });
+
   it('reconnects by itself after the server restarts on the same port', { timeout: 90_000 }, async () => {
     const port = bridge.port;
     const opens = await hook((h) => h.opens);

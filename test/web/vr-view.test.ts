@@ -2,7 +2,8 @@
  * The VR view in a real headless Chromium against the real bridge (`serve --replay`): all three
  * modes draw without console errors, the cameras follow the tracked orientation through the
  * documented frame mapping (with and without prediction), the lens pass moves pixels radially as
- * its coefficients say, and the keys work. One browser and one page for the whole file.
+ * its coefficients say, and the keys work. One browser and one page for the whole file (the main
+ * page's VR tab is checked in page.test.ts, which has that page open already).
  */
 import { describe, it, expect, beforeAll, afterAll } from 'vitest';
 import type { Page } from 'playwright-core';
@@ -13,6 +14,8 @@ import { DEFAULT_VIEWER_PARAMS, distortionFactor, lensCenterUv } from '../../web
 import { predictOrientation } from '../../server/src/fusion/predictor.js';
 import { quatRotate, type Quat } from '../../server/src/math/quat.js';
 import type { Vec3 } from '../../server/src/math/vec3.js';
+import { vrLinkBody } from '../../server/src/server/vr-link.js';
+import { qrSvg, qrSymbol } from '../../server/src/server/qr-code.js';
 
 /** 16:9 like the course's 132.5 × 74.5 mm screen, so the lens geometry is not stretched. */
 const VIEWPORT = { width: 640, height: 360 };
@@ -298,6 +301,10 @@ describe('VR view (/vr.html) against serve --replay', { timeout: TEST_TIMEOUT },
     await waitVr((h) => h.view.params.ipdMm === 64.5);
     await page.keyboard.press('[');
     await waitVr((h) => h.view.params.ipdMm === 64);
+    await page.keyboard.press('f');
+    await waitVr(() => document.fullscreenElement === document.documentElement);
+    await page.keyboard.press('f');
+    await waitVr(() => document.fullscreenElement === null);
   });
 
   it('the corner shows the motion-to-photon figure and the frame time', async () => {
@@ -310,37 +317,32 @@ describe('VR view (/vr.html) against serve --replay', { timeout: TEST_TIMEOUT },
     expect(f.frameMs).toBeGreaterThan(0);
   });
 
+  it('on a network bind the panel shows a QR code of the view\'s URL (the bridge\'s /api/vr-link answer)', async () => {
+    const url = 'http://192.168.1.23:8080/vr.html?mode=lens';
+    await page.route('**/api/vr-link', (route) => route.fulfill({ json: vrLinkBody([url]) }));
+    try {
+      await page.reload();
+      await waitVr((h) => h.view.frames > 1);
+      await waitVr(() => document.querySelector('#vr-qr') !== null);
+      const img = await page.$eval('#vr-qr', (el) => ({ alt: (el as HTMLImageElement).alt, src: (el as HTMLImageElement).src, w: (el as HTMLImageElement).naturalWidth }));
+      expect(img.alt).toContain(url);
+      expect(decodeURIComponent(img.src)).toBe(`data:image/svg+xml;charset=utf-8,${qrSvg(qrSymbol(url))}`);
+      expect(await page.textContent('.vr-link-url')).toContain(url);
+    } finally {
+      await page.unroute('**/api/vr-link');
+    }
+    // On this loopback bind the real answer has no URL: nothing is shown.
+    await page.reload();
+    await waitVr((h) => h.view.frames > 1);
+    expect(await page.$('#vr-qr')).toBeNull();
+    expect(browser.errors).toEqual([]);
+  });
+
   it('a bad parameter is refused with its name and changes nothing', async () => {
     await vr((h) => h.view.setSettings({ mode: 'stereo' }));
     await page.fill('#vr-ipd', '300');
     await page.press('#vr-ipd', 'Enter');
     await waitVr(() => /'ipdMm'/.test(document.querySelector('.vr-error')?.textContent ?? ''));
     expect(await vr((h) => h.view.params.ipdMm)).toBe(64);
-  });
-
-  it('the main page has the VR view as a tab, drawing with the same modes', async () => {
-    await page.setViewportSize({ width: 1280, height: 800 });
-    await page.goto(bridge.url);
-    // Let the main page start up first (plots, head); then the first VR frame compiles its shaders.
-    const ready = Date.now() + STEP_TIMEOUT;
-    while (!((await page.evaluate('window.__imu ? window.__imu.frames : 0')) as number > 3)) {
-      if (Date.now() > ready) throw new Error('main page did not draw');
-      await page.waitForTimeout(100);
-    }
-    await page.click('[data-view=vr]', { timeout: STEP_TIMEOUT });
-    const end = Date.now() + STEP_TIMEOUT;
-    for (;;) {
-      const n = (await page.evaluate('window.__imu && window.__imu.vr.view ? window.__imu.vr.view.frames : 0')) as number;
-      if (n > 3) break;
-      if (Date.now() > end) throw new Error('VR tab did not draw');
-      await page.waitForTimeout(100);
-    }
-    expect(await page.isVisible('#vr-panel')).toBe(true);
-    expect(await page.isVisible('#log-panel')).toBe(false);
-    await page.selectOption('#vr-mode', 'lens');
-    await page.waitForTimeout(500);
-    await page.click('[data-view=head]');
-    expect(await page.isVisible('#vr-panel')).toBe(false);
-    expect(browser.errors).toEqual([]);
   });
 });

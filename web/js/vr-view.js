@@ -201,11 +201,9 @@ export class VrView {
       renderer.setScissorTest(false);
       renderer.setViewport(0, 0, w, h);
     } else {
-      if (this.pass.override === null) {
-        for (let i = 0; i < 2; i++) {
-          renderer.setRenderTarget(this.pass.targets[i]);
-          renderer.render(this.scene, this.eyes[i]);
-        }
+      for (let i = 0; i < 2; i++) {
+        renderer.setRenderTarget(this.pass.targets[i]);
+        renderer.render(this.scene, this.eyes[i]);
       }
       this.pass.render(renderer, w, h);
     }
