@@ -41,3 +41,18 @@ export interface ByteSource extends EventEmitter {
   write(data: Buffer): boolean;
   status(): SourceStatus;
 }
+
+/**
+ * One tracker's identity across reconnects and new paths, the key of its session, filters,
+ * calibration and recordings: `usb:SERIAL` once the USB serial number is known, else
+ * `port:PATH` (serial), `replay:FILE` or `simulate:NAME`.
+ */
+export type DeviceId = string;
+
+/** The {@link DeviceId} of the source whose status is `s`. */
+export function deviceIdOf(s: Pick<SourceStatus, 'kind' | 'name' | 'path' | 'serialNumber'>): DeviceId {
+  if (s.serialNumber !== undefined) return `usb:${s.serialNumber}`;
+  if (s.kind === 'serial') return `port:${s.path ?? s.name}`;
+  if (s.kind === 'replay') return `replay:${s.path ?? s.name}`;
+  return `simulate:${s.name}`;
+}
