@@ -84,6 +84,34 @@ TEST(loss_counter_handles_micros_wrap_and_restart) {
     CHECK_EQ(loss.onEvent(20005), 1u);
 }
 
+TEST(loss_counter_counts_polled_samples_on_their_grid) {
+    // Samples every 1000 µs; each poll sees one up to 900 µs late (a slow loop
+    // pass). Rounding Δt would count phantom losses; the grid does not.
+    ImuLossCounter loss;
+    loss.restartAt(1000, 0);
+    const uint32_t late[12] = {100, 800, 50, 900, 10, 700, 300, 850, 20, 600, 400, 880};
+    uint32_t lost = 0;
+    for (uint32_t i = 0; i < 12; i++) {
+        lost += loss.onPolledEvent((i + 1) * 1000 + late[i]);
+    }
+    CHECK_EQ(lost, 0u);
+    // Three samples are never polled (a stall): exactly three lost, even with a late poll.
+    CHECK_EQ(loss.onPolledEvent(16000 + 850), 3u);  // 13, 14 and 15 ms never polled
+    CHECK_EQ(loss.onPolledEvent(17000 + 5), 0u);
+}
+
+TEST(loss_counter_polled_grid_follows_a_slow_clock) {
+    ImuLossCounter loss;
+    loss.restart(1000);
+    uint32_t t = 0;
+    uint32_t lost = 0;
+    for (uint32_t i = 0; i < 5000; i++) {
+        t += 1010;  // 1 % slow MPU clock
+        lost += loss.onPolledEvent(t + (i * 7919u) % 600);  // lateness 0..599 µs
+    }
+    CHECK_EQ(lost, 0u);
+}
+
 namespace {
 
 /** On-time (ms) of the LED over one 2 s cycle, and how many separate flashes. */

@@ -111,6 +111,9 @@ TEST(bus_held_low_at_boot_is_cleared_before_wire_begin) {
     b.clear();
     b.run(10000);
     CHECK_EQ(b.samples().size(), 10u);
+    b.clear();
+    b.send({0x10});  // a host that opened the port later asks: the warning is repeated
+    CHECK(contains(b.logs(), "1 I2C bus clear: SDA held low, freed after 4 SCL pulses"));
 }
 
 TEST(bus_held_low_for_good_retries_with_backoff_and_recovers) {
@@ -195,6 +198,9 @@ TEST(int_never_firing_falls_back_to_polling_and_counts_the_wait) {
     CHECK_EQ(b.streamer.overruns(), firstSeq);
     // In polling mode t_us is the poll time: one sample per 1 ms step.
     CHECK_EQ(u32At(samples[1].payload, 4) - u32At(samples[0].payload, 4), 1000u);
+    b.clear();
+    b.send({0x10});
+    CHECK(contains(b.logs(), "1 no INT edge: polling INT_STATUS"));
 }
 
 TEST(no_int_wire_configured_polls_from_the_start) {
@@ -236,6 +242,9 @@ TEST(mpu_reset_mid_stream_is_detected_and_configuration_reapplied) {
     CHECK(contiguous(samples, 0));
     CHECK(b.streamer.overruns() >= 8 && b.streamer.overruns() <= 10);
     CHECK_EQ(b.lastStatus() & 0xE4, imuInfoStatusImuOk);
+    b.clear();
+    b.send({0x10});
+    CHECK(contains(b.logs(), "1 MPU config re-applied 1 time"));
 }
 
 TEST(configuration_readback_catches_a_changed_register_while_data_flows) {

@@ -18,14 +18,18 @@
  * Not modelled: I2C transfer time (transfers are instant), the host's DTR
  * (Serial.begin() returns as if the port were already open).
  *
- * Time: a Teensy's loop is never late, but this process can be scheduled
- * late on a loaded host. A pause between two loop() passes beyond the
- * 200 µs idle sleep is taken out of the board's clock (micros() and the chips'
- * time stop meanwhile), so host latency does not look like a stalled loop;
- * time spent inside the core (delay(), a Wire stall) is the board's own and runs on.
- * Interrupts: an edge while interrupts are on runs the ISR with micros() at the
- * edge's time; edges while they are off collapse into one pending interrupt
- * (the port's flag is one bit), taken when they are turned on again.
+ * Time: the host's monotonic clock, always (an idle board's time passes in
+ * real time). A Teensy's loop is never late, but this process can be scheduled
+ * late on a loaded host: INT edges that come while the loop is between passes
+ * queue (up to 50, 50 ms at 1 kHz; beyond, the oldest are missed edges) and one
+ * is delivered before each pass, which then follow without sleeping until the
+ * queue is empty, so host latency does not look like lost samples with INT
+ * wired. (Polling INT_STATUS, as with int-silent, does lose samples when the
+ * host is late, as a slow loop would on the board; the firmware counts them.)
+ * Time spent inside the core (delay(), a Wire stall) is the board's own: every
+ * edge meanwhile runs the ISR at once, so a stalled loop loses samples as the
+ * board does. The ISR's micros() is the edge's time. Edges while interrupts are
+ * off collapse into one pending interrupt (the port's flag is one bit).
  *
  * Usage: imu_virtual_teensy [--fault NAME[=VALUE]]... [--seed N] [--micros-start N] [--trace]
  * Faults (also from IMU_VIRTUAL_TEENSY_FAULTS, space or comma separated):
@@ -89,17 +93,14 @@ struct Options {
 Options options;
 SimMpu9250* sim = nullptr;
 timespec startTime;
-uint64_t frozenUs = 0;  // host time taken out of the board's clock (late scheduling)
 
-uint64_t monotonicUs() {
+/** The board's time: µs since power-up, from the host's monotonic clock. */
+uint64_t hostNowUs() {
     timespec now;
     clock_gettime(CLOCK_MONOTONIC, &now);
     return static_cast<uint64_t>(now.tv_sec - startTime.tv_sec) * 1000000u +
            static_cast<uint64_t>((now.tv_nsec - startTime.tv_nsec) / 1000);
 }
-
-/** The board's time: µs since power-up. */
-uint64_t hostNowUs() { return monotonicUs() - frozenUs; }
 
 // ---- interrupts ----
 bool irqEnabled = true;
@@ -108,6 +109,9 @@ bool haveIsrTime = false;
 uint64_t isrTimeUs = 0;
 void (*intHandler)() = nullptr;
 bool interruptPending = false;
+std::deque<uint64_t> pendingEdges;  // edges while the loop is between passes
+constexpr size_t maxPendingEdges = 50;
+bool coreWaiting = false;           // inside delay() or a Wire wait: board time
 
 void trace(const char* what, uint64_t tUs) {
     if (options.trace) {
@@ -127,14 +131,19 @@ void runIsr(uint64_t tUs) {
     inIsr = false;
 }
 
-/** Brings the chips up to now and takes their INT edges as interrupts. */
+/** Brings the chips up to now; their INT edges interrupt at once while the core waits, else queue. */
 void service() {
     if (sim == nullptr || inIsr) {
         return;
     }
     sim->advanceTo(hostNowUs());
     for (uint64_t edge : sim->takeIntEdges()) {
-        if (irqEnabled) {
+        if (!coreWaiting) {
+            pendingEdges.push_back(edge);
+            if (pendingEdges.size() > maxPendingEdges) {
+                pendingEdges.pop_front();
+            }
+        } else if (irqEnabled) {
             runIsr(edge);  // at the edge: micros() in the ISR is the edge's time
         } else {
             interruptPending = true;
@@ -142,13 +151,29 @@ void service() {
     }
 }
 
+/** Before a loop pass: the oldest queued edge interrupts (stamped with its own time). */
+void deliverQueuedEdge() {
+    if (!pendingEdges.empty()) {
+        const uint64_t edge = pendingEdges.front();
+        pendingEdges.pop_front();
+        runIsr(edge);
+    }
+}
+
 /** A busy wait of the core: time passes, interrupts are served. */
 void waitUs(uint64_t us) {
     const uint64_t end = hostNowUs() + us;
+    const bool outer = !coreWaiting;
+    coreWaiting = true;
+    while (!pendingEdges.empty()) {  // queued before the wait: they interrupt now
+        runIsr(pendingEdges.front());
+        pendingEdges.pop_front();
+    }
     for (;;) {
         service();
         const uint64_t now = hostNowUs();
         if (now >= end) {
+            coreWaiting = !outer;
             return;
         }
         const uint64_t step = end - now < 200 ? end - now : 200;
@@ -613,6 +638,8 @@ int main(int argc, char** argv) {
     trace("power on", 0);
     setup();
     for (;;) {
+        service();
+        deliverQueuedEdge();
         loop();
         // The real loop spins; here the host sleeps until a host byte arrives
         // or 200 µs pass, so a poll still sees data-ready within a fraction of
@@ -620,13 +647,10 @@ int main(int argc, char** argv) {
         pollfd fds[2] = {{STDIN_FILENO, POLLIN, 0}, {STDOUT_FILENO, POLLOUT, 0}};
         const nfds_t count = txQueue.empty() ? 1 : 2;
         timespec timeout = {0, 200000};
-        const uint64_t before = monotonicUs();
-        ppoll(fds, count, &timeout, nullptr);
-        const uint64_t slept = monotonicUs() - before;
-        if (slept > 1000) {
-            frozenUs += slept - 200;  // scheduled late: not the board's time
+        service();
+        if (pendingEdges.empty()) {
+            ppoll(fds, count, &timeout, nullptr);
         }
         pumpStdout();
-        service();
     }
 }

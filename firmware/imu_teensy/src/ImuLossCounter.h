@@ -24,8 +24,17 @@ public:
      */
     void restartAt(uint16_t rateHz, uint32_t tUs);
 
-    /** A data-ready event at tUs (micros(), wraps): returns how many samples were missed before it. */
+    /** A data-ready edge at tUs (micros(), wraps): returns how many samples were missed before it. */
     uint32_t onEvent(uint32_t tUs);
+
+    /**
+     * A sample found by polling INT_STATUS at tUs. A poll is always late, by up
+     * to a loop pass, never early, so the samples' real times are tracked as a
+     * grid of periods (its phase pulled to the earliest lateness seen) and the
+     * missed count is the grid points passed, minus one: exact while a poll is
+     * less than a period late, where rounding Δt would miscount beyond half a period.
+     */
+    uint32_t onPolledEvent(uint32_t tUs);
 
     /** The sample period as measured in micros(), 1/16 µs units. */
     uint32_t periodQ4() const { return static_cast<uint32_t>(periodQ16_ >> 12); }
@@ -35,7 +44,12 @@ private:
     // stays far below a period over thousands of periods.
     uint64_t nominalQ16_ = 1000ull << 16;
     uint64_t periodQ16_ = 1000ull << 16;
-    uint32_t lastUs_ = 0;
+    void learnPeriod(uint64_t dtQ16);
+
+    uint32_t lastUs_ = 0;       // the previous event (edges), or the grid point of the previous sample (polls)
+    uint32_t gridFracQ16_ = 0;  // sub-µs part of the grid point
+    uint32_t minLatenessUs_ = UINT32_MAX;
+    uint8_t latenessCount_ = 0;
     bool haveLast_ = false;
 };
 

@@ -115,11 +115,11 @@ void ImuStreamer::attemptSetup() {
 
 void ImuStreamer::onDataReady(uint32_t tUs) {
     if (!polling_) {
-        handleDataReady(tUs);
+        handleDataReady(tUs, false);
     }
 }
 
-void ImuStreamer::handleDataReady(uint32_t tUs) {
+void ImuStreamer::handleDataReady(uint32_t tUs, bool polled) {
     if (!imu_.imuOk()) {
         return;
     }
@@ -127,7 +127,7 @@ void ImuStreamer::handleDataReady(uint32_t tUs) {
     lastDataUs_ = tUs;
     silentLooks_ = 0;
     dataWithoutEdge_ = 0;
-    const uint32_t lost = loss_.onEvent(tUs);
+    const uint32_t lost = polled ? loss_.onPolledEvent(tUs) : loss_.onEvent(tUs);
     if (!streaming_) {
         return;
     }
@@ -200,7 +200,7 @@ void ImuStreamer::poll(uint32_t nowUs) {
     } else {
         uint32_t tUs;
         if (polling_ && imu_.pollDataReady(&tUs)) {
-            handleDataReady(tUs);
+            handleDataReady(tUs, true);
         }
         const uint32_t periodUs = 1000000u / imu_.settings().rateHz;
         const uint32_t watchdogUs = settings_.watchdogPeriods * periodUs + settings_.watchdogSlackUs;
@@ -242,7 +242,7 @@ void ImuStreamer::onSilence(uint32_t nowUs) {
         out << " ms: polling INT_STATUS";
         queueLog(ImuLogLevel::warning, text);
         queueInfo();
-        handleDataReady(imu_.micros());
+        handleDataReady(imu_.micros(), true);
         return;
     }
     dataWithoutEdge_ = 0;
@@ -270,6 +270,7 @@ void ImuStreamer::verifyConfig() {
     out << " = ";
     out.hex(check.value);
     if (imu_.reapplyConfig()) {
+        configRestores_++;
         out << "): re-applied";
         queueLog(ImuLogLevel::warning, text);
         queueInfo();
@@ -319,8 +320,8 @@ void ImuStreamer::handleCommand(const uint8_t* packet, size_t length) {
     ImuConfigResult result = ImuConfigResult::ok;
     switch (command.type) {
         case imuFrameTypeRequestInfo:
-            // Repeat a set-up failure for a host that connected after start-up.
-            queueSetupLog();
+            // A host that connected after start-up missed the log frames: repeat what still holds.
+            queueStateLogs();
             break;
         case imuFrameTypeStart:
             if (!streaming_) {
@@ -407,6 +408,24 @@ void ImuStreamer::queueLog(ImuLogLevel level, const char* text) {
     uint8_t* slot = reserveSlot();
     if (slot != nullptr) {
         commitSlot(imuFrameEncodeLog(level, text, imuStreamerLogTextMax, slot, imuFrameMaxWire));
+    }
+}
+
+void ImuStreamer::queueStateLogs() {
+    char text[imuStreamerLogTextMax + 1];
+    if (imu_.describeBusClear(text, sizeof text)) {
+        queueLog(ImuLogLevel::warning, text);
+    }
+    queueSetupLog();
+    if (polling_ && settings_.dataReadyInterrupt) {
+        queueLog(ImuLogLevel::warning, "no INT edge: polling INT_STATUS");
+    }
+    if (configRestores_ > 0) {
+        ImuTextWriter out(text, sizeof text);
+        out << "MPU config re-applied ";
+        out.decimal(configRestores_);
+        out << (configRestores_ == 1 ? " time" : " times");
+        queueLog(ImuLogLevel::warning, text);
     }
 }
 

@@ -124,7 +124,7 @@ private:
     /** Reports the set-up just made (setupTries_ == 0: begin() or restartSetup()) or makes a retry. */
     void attemptSetup();
     void restartSetup();
-    void handleDataReady(uint32_t tUs);
+    void handleDataReady(uint32_t tUs, bool polled);
     void onSilence(uint32_t nowUs);
     void verifyConfig();
     void noteTransfer(bool ok);
@@ -135,6 +135,8 @@ private:
     bool queueInfo();
     void queueAck(uint8_t command, ImuAckStatus status, uint8_t detail);
     void queueSetupLog();
+    /** REQUEST_INFO: the log frames that still describe the state (bus clear, set-up, polling, re-applies). */
+    void queueStateLogs();
     void flushQueue();
 
     ImuMpu9250& imu_;
@@ -152,6 +154,7 @@ private:
     uint8_t silentLooks_ = 0;   // watchdog looks in a row that found neither data nor a lost configuration
     uint8_t dataWithoutEdge_ = 0;  // watchdog looks in a row that found data but had seen no edge
     uint8_t busErrors_ = 0;     // failed transfers in a row while streaming
+    uint32_t configRestores_ = 0;  // configurations re-applied since start-up
     ImuLossCounter loss_;
     uint16_t seq_ = 0;
     uint32_t overruns_ = 0;
