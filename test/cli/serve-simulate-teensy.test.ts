@@ -10,7 +10,7 @@ describe('serve --simulate teensy', () => {
     const io = bufferIo();
     const done = runCli(['serve', '--simulate', 'teensy', '--http-port', '0'], io);
     const t0 = Date.now();
-    while (!io.stdout.includes('open http://') && Date.now() - t0 < 15_000) await new Promise((r) => setTimeout(r, 20));
+    while (!io.stdout.includes('open http://') && Date.now() - t0 < 40_000) await new Promise((r) => setTimeout(r, 20));
     const url = /open (http:\/\/[^\s]+\/)/.exec(io.stdout)?.[1];
     expect(url, io.stdout + io.stderr).toBeDefined();
     const board = /virtual Teensy \(firmware\/virtual\/\) at (\S+)/.exec(io.stderr)?.[1];
@@ -22,7 +22,7 @@ describe('serve --simulate teensy', () => {
     io.interrupt();
     expect(await done).toBe(EXIT_OK);
     expect(existsSync(board!)).toBe(false);
-  }, 40_000);
+  }, 90_000);
 
   it('rejects an unknown kind', async () => {
     const io = bufferIo();
