@@ -70,7 +70,7 @@ for (const name of SYNTHETIC_BASE_TRIALS) {
 const series = items.map((it) => (product ? seriesFromDump(synthDump(it.trial)) : seriesFromTrial(it.trial)));
 
 const groups = [...new Set(items.map((i) => `${i.set}: ${i.group}`))];
-const header = ['config', ...groups.map((g) => g.replace('synthetic: ', 'syn: ')), 'dev mean', 'syn mean', 'worst vs VQF (trial)'];
+const header = ['config', ...groups.map((g) => g.replace('synthetic: ', 'syn: ')), 'dev mean', 'syn mean', 'trials > VQF+0.3°', 'worst vs VQF (trial)'];
 const rows: string[][] = [];
 for (const cfg of CONFIGS) {
   if (only && !only.includes(cfg.name)) continue;
@@ -84,15 +84,17 @@ for (const cfg of CONFIGS) {
     const v = scores.filter((_, i) => f(items[i]));
     return v.reduce((a, b) => a + b, 0) / v.length;
   };
-  let worst = -Infinity, worstName = '';
+  let worst = -Infinity, worstName = '', over = 0, compared = 0;
   items.forEach((it, i) => {
     const b = baseline[key][it.trial.name];
     if (!b) return;
     const d = scores[i] - (cfg.sixD ? b.inclination : b.total);
+    compared++;
+    if (d > 0.3) over++;
     if (d > worst) { worst = d; worstName = it.trial.name; }
   });
   rows.push([cfg.name, ...groups.map((g) => mean((it) => `${it.set}: ${it.group}` === g).toFixed(3)), mean((it) => it.set === 'dev').toFixed(3),
-    mean((it) => it.set === 'synthetic').toFixed(3), `${worst >= 0 ? '+' : ''}${worst.toFixed(2)} (${worstName})`]);
+    mean((it) => it.set === 'synthetic').toFixed(3), `${over} of ${compared}`, `${worst >= 0 ? '+' : ''}${worst.toFixed(2)} (${worstName})`]);
   if (perTrial) items.forEach((it, i) => {
     const b = baseline[key][it.trial.name];
     console.log(`${cfg.name}\t${it.trial.name}\t${scores[i].toFixed(3)}\t${b ? (cfg.sixD ? b.inclination : b.total).toFixed(3) : '-'}`);
@@ -106,7 +108,7 @@ for (const key of ['9D', '6D'] as const) {
     const xs = items.filter(f).map(v);
     return xs.reduce((a, b) => a + b, 0) / xs.length;
   };
-  rows.push([`VQF package ${key}`, ...groups.map((g) => mean((it) => `${it.set}: ${it.group}` === g).toFixed(3)), mean((it) => it.set === 'dev').toFixed(3), mean((it) => it.set === 'synthetic').toFixed(3), '0']);
+  rows.push([`VQF package ${key}`, ...groups.map((g) => mean((it) => `${it.set}: ${it.group}` === g).toFixed(3)), mean((it) => it.set === 'dev').toFixed(3), mean((it) => it.set === 'synthetic').toFixed(3), '', '']);
 }
 console.log(`| ${header.join(' | ')} |\n|${header.map(() => ' --- ').join('|')}|`);
 for (const r of rows) console.log(`| ${r.join(' | ')} |`);
