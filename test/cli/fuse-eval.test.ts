@@ -1,6 +1,7 @@
 import { describe, it, expect } from 'vitest';
 import { mkdtempSync, readFileSync, writeFileSync } from 'node:fs';
 import { tmpdir } from 'node:os';
+import { gunzipSync } from 'node:zlib';
 import { join } from 'node:path';
 import { runCli, EXIT_OK, EXIT_RUNTIME, EXIT_USAGE } from '../../server/src/cli/main.js';
 import { readTrial } from '../../server/src/dataset/trial-reader.js';
@@ -61,30 +62,35 @@ describe('fuse / eval / synth', () => {
   });
 
   it('eval --baseline prints each trial beside the baseline and flags the trials scored worse', async () => {
+    // 20 s of trial 02's motion, so that five evals stay quick.
+    const lines = gunzipSync(readFileSync(TRIAL)).toString('utf8').split('\n');
+    const head = lines.findIndex((l) => l.startsWith('t,'));
+    const short = join(dir, '02_undisturbed_slow_rotation_B.csv');
+    writeFileSync(short, [...lines.slice(0, head + 1), ...lines.slice(head + 12_000, head + 17_700)].join('\n') + '\n');
     const ours = bufferIo();
-    expect(await runCli(['eval', TRIAL, '--json'], ours)).toBe(EXIT_OK);
+    expect(await runCli(['eval', short, '--json'], ours)).toBe(EXIT_OK);
     const total = (JSON.parse(ours.stdout) as { trials: Array<{ score: { total_deg: number } }> }).trials[0].score.total_deg;
     const name = '02_undisturbed_slow_rotation_B';
     const file = join(dir, 'baseline.json');
     const write = (t: number): void => writeFileSync(file, JSON.stringify({ source: 'test', '9D': { [name]: { total: t, heading: 1, inclination: 0.5 } }, '6d': {} }));
     write(total - 0.5);
     const worse = bufferIo();
-    expect(await runCli(['eval', TRIAL, '--baseline', file], worse)).toBe(EXIT_OK);
+    expect(await runCli(['eval', short, '--baseline', file], worse)).toBe(EXIT_OK);
     expect(worse.stdout).toMatch(new RegExp(`${name}\\s+${total.toFixed(3)}.*\\s${(total - 0.5).toFixed(3)}\\s+1\\.000\\s+0\\.500\\s+\\+0\\.500\\s+WORSE`));
     expect(worse.stdout).toContain(`1 of 1 trials worse than the baseline (largest +0.500°): ${name}`);
     write(total + 0.25);
     const better = bufferIo();
-    expect(await runCli(['eval', TRIAL, '--baseline', file, '--json'], better)).toBe(EXIT_OK);
+    expect(await runCli(['eval', short, '--baseline', file, '--json'], better)).toBe(EXIT_OK);
     const j = JSON.parse(better.stdout) as { baseline: { source: string }; trials: Array<{ worse: boolean; delta_total_deg: number }> };
     expect(j.baseline.source).toBe('test');
     expect(j.trials[0].worse).toBe(false);
     expect(j.trials[0].delta_total_deg).toBeCloseTo(-0.25, 9);
     const sixD = bufferIo();
-    expect(await runCli(['eval', TRIAL, '--no-mag', '--baseline', file], sixD)).toBe(EXIT_OK);
+    expect(await runCli(['eval', short, '--no-mag', '--baseline', file], sixD)).toBe(EXIT_OK);
     expect(sixD.stdout).toContain('no trial worse than the baseline (1 not in the baseline)');
     writeFileSync(file, '{"9d": {"x": {"total": 1}}}');
     const bad = bufferIo();
-    expect(await runCli(['eval', TRIAL, '--baseline', file], bad)).toBe(EXIT_RUNTIME);
+    expect(await runCli(['eval', short, '--baseline', file], bad)).toBe(EXIT_RUNTIME);
     expect(bad.stderr).toMatch(/IMU_ERR_FILE.*needs finite total, heading and inclination/);
   });
 
