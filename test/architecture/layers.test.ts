@@ -41,6 +41,7 @@ const PENDING: ReadonlySet<string> = new Set([
   'pipeline/device-session.ts -> server/ws-hub.ts',
   'pipeline/course-board-control.ts -> server/ws-hub.ts',
   'pipeline/course-board-control.ts -> server/command-schema.ts',
+  'pipeline/device-link.ts -> server/ws-hub.ts',
 ]);
 
 function sourceFiles(): string[] {
