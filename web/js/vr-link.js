@@ -1,7 +1,7 @@
 /**
  * The VR view's address for a phone: when the bridge listens on a network address it answers
- * `/api/vr-link` with the view's URL(s) and a QR code (SVG) of the first; on a loopback bind
- * that route does not exist and nothing is shown.
+ * `/api/vr-link` with the view's URL(s), access token included, and a QR code (SVG) of the
+ * first; on a loopback bind the answer has no URL and nothing is shown.
  */
 import { tokenQuery } from './ws-client.js';
 

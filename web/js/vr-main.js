@@ -5,7 +5,7 @@
  * per-frame work (prediction, camera, drawing) at display rate, whatever the message rate.
  */
 import * as THREE from 'three';
-import { BridgeSocket, bridgeUrl } from './ws-client.js';
+import { BridgeSocket, bridgeUrl, tokenQuery } from './ws-client.js';
 import { VrView } from './vr-view.js';
 import { VrHud } from './vr-hud.js';
 import { VrControls, vrOptionsFromQuery } from './vr-controls.js';
@@ -37,6 +37,8 @@ init();
 function init() {
   host = /** @type {HTMLElement} */ (document.getElementById('vr-host'));
   status = /** @type {HTMLElement} */ (document.getElementById('vr-status'));
+  // Back to the main page with this page's access token (network binds).
+  /** @type {HTMLAnchorElement} */ (document.querySelector('.vr-back')).href = `/${tokenQuery()}`;
   renderer = new THREE.WebGLRenderer({ antialias: true, preserveDrawingBuffer: true });
   renderer.setPixelRatio(Math.min(window.devicePixelRatio, 2));
   host.prepend(renderer.domElement);

@@ -7,6 +7,7 @@ import { VrHud } from './vr-hud.js';
 import { VrControls } from './vr-controls.js';
 import { showVrLink } from './vr-link.js';
 import { isLoopbackName } from './clock-offset.js';
+import { tokenQuery } from './ws-client.js';
 
 export class VrTab {
   /** @param {HTMLElement} viewport the element the view fills (fullscreen target, overlay parent) */
@@ -36,7 +37,7 @@ export class VrTab {
     const hud = new VrHud(this.viewport);
     const controls = new VrControls(view, { panelParent: this.viewport, fullscreenTarget: this.viewport, isActive: () => this.shown, hud });
     const own = document.createElement('a');
-    own.href = '/vr.html';
+    own.href = `/vr.html${tokenQuery()}`;
     own.target = '_blank';
     own.rel = 'noopener';
     own.id = 'vr-own-window';

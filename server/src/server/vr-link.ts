@@ -19,10 +19,7 @@ export interface InterfaceAddress {
 
 /** Options of {@link vrViewUrls}. */
 export interface VrUrlOptions {
-  /**
-   * Access token for non-loopback binds (issue 10's, not yet present): appended as `token=` so
-   * the phone's page is admitted. Default none.
-   */
+  /** The bridge's access token (network binds): appended as `token=` so the phone's page is admitted. Default none. */
   token?: string;
   /** Interface addresses (tests); default `os.networkInterfaces()`. */
   interfaces?: InterfaceAddress[];
