@@ -339,7 +339,8 @@ describe('VR view (/vr.html) against serve --replay', { timeout: TEST_TIMEOUT },
   });
 
   it('a bad parameter is refused with its name and changes nothing', async () => {
-    await vr((h) => h.view.setSettings({ mode: 'stereo' }));
+    // Through the panel, which then shows the stereo parameters.
+    await page.selectOption('#vr-mode', 'stereo');
     await page.fill('#vr-ipd', '300');
     await page.press('#vr-ipd', 'Enter');
     await waitVr(() => /'ipdMm'/.test(document.querySelector('.vr-error')?.textContent ?? ''));
