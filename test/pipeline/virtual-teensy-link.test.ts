@@ -77,7 +77,7 @@ describe('device link against the virtual Teensy', () => {
     await until('link ready', () => st().link.state === 'ready');
     await until('polling reported', () => {
       const d = st().device;
-      return d !== null && infoIntPolling({ kind: 'info', ...d });
+      return d !== null && infoIntPolling(d);
     });
     await until('samples', () => p.samples > 200);
   }, 30_000);
