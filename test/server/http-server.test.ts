@@ -104,3 +104,36 @@ describe('http server', () => {
     await expect(startHttpServer({ port: h.port, webDir: web })).rejects.toMatchObject({ code: 'IMU_ERR_BAD_OPTION' });
   });
 });
+
+describe('http server: a course folder (--course-dir)', () => {
+  it('serves it at /course/ with the inline styles and the course endpoint its pages need, and no symlink out of it', async () => {
+    const course = mkdtempSync(join(tmpdir(), 'imu-course-dir-'));
+    const outside = mkdtempSync(join(tmpdir(), 'imu-outside-'));
+    writeFileSync(join(course, 'index.html'), '<html><style>body{}</style><div style="color:red">x</div></html>');
+    writeFileSync(join(outside, 'secret.txt'), 'secret');
+    symlinkSync(join(outside, 'secret.txt'), join(course, 'link.txt'));
+    symlinkSync(outside, join(course, 'linkdir'));
+    const c = await startHttpServer({
+      host: '127.0.0.1',
+      port: 0,
+      webDir: web,
+      extraMounts: [{ prefix: '/course/', dir: course, csp: { inlineStyle: true, connect: ['ws://localhost:8081'] } }],
+    });
+    const prev = h;
+    h = c;
+    try {
+      const r = await get('/course/');
+      expect(r.status).toBe(200);
+      expect(r.headers['content-security-policy']).toMatch(/style-src 'self' 'unsafe-inline'/);
+      expect(r.headers['content-security-policy']).toMatch(/connect-src 'self' ws:\/\/127\.0\.0\.1:\d+ ws:\/\/localhost:8081/);
+      expect((await get('/course/link.txt')).status).toBe(404);
+      expect((await get('/course/linkdir/secret.txt')).status).toBe(404);
+      expect((await get('/course/../index.html')).status).not.toBe(200);
+      // The bridge's own page keeps the strict policy.
+      expect((await get('/')).headers['content-security-policy']).toMatch(/style-src 'self';/);
+    } finally {
+      h = prev;
+      await c.close();
+    }
+  });
+});

@@ -6,8 +6,19 @@ export interface CliIo {
   err(text: string): void;
   /** stderr is a terminal (progress bars only then). */
   isTTY: boolean;
+  /** Keyboard input of an interactive terminal (absent when stdin is not a TTY, and in tests). */
+  keys?: KeyInput;
   /** Resolves when the user asks to stop (Ctrl-C / SIGTERM); long-running commands await it. */
   interrupted(): Promise<void>;
+}
+
+/** A terminal's key input: raw mode on/off and the typed bytes. */
+export interface KeyInput {
+  setRawMode(raw: boolean): unknown;
+  on(event: 'data', f: (data: Buffer) => void): unknown;
+  off(event: 'data', f: (data: Buffer) => void): unknown;
+  resume(): unknown;
+  pause(): unknown;
 }
 
 /** A usage error: exit code 2. */
@@ -28,6 +39,7 @@ export function processIo(): CliIo {
     out: (t) => void process.stdout.write(t.endsWith('\n') ? t : t + '\n'),
     err: (t) => void process.stderr.write(t.endsWith('\n') ? t : t + '\n'),
     isTTY: process.stderr.isTTY === true,
+    ...(process.stdin.isTTY === true ? { keys: process.stdin } : {}),
     interrupted: () =>
       (stop ??= new Promise<void>((res) => {
         const done = (): void => {

@@ -1,5 +1,6 @@
 /** `imu-bridge serve`: the tracker with its page, from a serial port, a replay or (with --auto) whatever is there. */
 import { existsSync, statSync } from 'node:fs';
+import { resolve } from 'node:path';
 import type { Command } from 'commander';
 import { ImuError } from '../errors.js';
 import type { ByteSource } from '../sources/byte-source.js';
@@ -21,6 +22,9 @@ import type { OrientationOutput } from '../pipeline/orientation-output.js';
 import { DEFAULT_SLIMEVR_OPTIONS, SlimeVrSender } from '../outputs/slimevr-sender.js';
 import { SLIME_DEFAULT_PORT, SLIME_POSITIONS, type SlimePosition } from '../outputs/slimevr-packets.js';
 import { numberOption, UsageError, type CliIo } from './cli-io.js';
+import { COURSE_WS_DEFAULT_PORT } from '../outputs/course-ws.js';
+import { readTerminalKeys } from './terminal-keys.js';
+import { routeCourseKeys } from './course-terminal.js';
 
 /** The recording `--auto` replays when no device is found. */
 export const BUNDLED_REPLAY = packagePath('data', 'replay', 'broad-02-synth.dump');
@@ -42,6 +46,10 @@ interface ServeOptions {
   opentrackRate: string;
   slimevr?: string | true;
   slimevrPosition: string;
+  courseWs?: string | true;
+  courseRate: string;
+  courseMode: string;
+  courseDir?: string;
 }
 
 /** Adds `serve` to `program`. */
@@ -68,6 +76,10 @@ export function registerServeCommand(program: Command, io: CliIo): void {
     .option('--opentrack-rate <hz>', 'opentrack send rate, Hz (0 = every sample)', '0')
     .option('--slimevr [host:port]', `appear to a SlimeVR server as a tracker (default 127.0.0.1:${SLIME_DEFAULT_PORT})`)
     .option('--slimevr-position <part>', `body part announced to SlimeVR (${Object.keys(SLIME_POSITIONS).join(', ')})`, 'head')
+    .option('--course-ws [port]', `the course pages' WebSocket: their text lines (QC, QG, EA, FLAT) from our fusion, or a course board's own lines (default port ${COURSE_WS_DEFAULT_PORT})`)
+    .option('--course-rate <hz>', 'course endpoint: lines per second computed from our fusion', '100')
+    .option('--course-mode <n>', 'course endpoint: stream mode of the computed lines (1 FLAT, 2 THREED, 3 GYR, 4 ACC, 5 QC, 0 nReads/sec)', '2')
+    .option('--course-dir <dir>', "serve a course folder (the course's pages) at /course/ of the bridge's own origin")
     .action(async (o: ServeOptions) => {
       await serve(o, io);
     });
@@ -93,6 +105,17 @@ async function serve(o: ServeOptions, io: CliIo): Promise<void> {
   }
   if (o.simulate !== undefined && o.simulate !== true && o.simulate !== 'synthetic' && o.simulate !== 'teensy') {
     throw new UsageError(`option '--simulate': unknown kind '${o.simulate}' (valid: synthetic, teensy)`);
+  }
+  let course: { port: number; rateHz: number; mode: number } | undefined;
+  if (o.courseWs !== undefined) {
+    course = {
+      port: o.courseWs === true ? COURSE_WS_DEFAULT_PORT : numberOption('course-ws', o.courseWs, 0, 65535, true),
+      rateHz: numberOption('course-rate', o.courseRate, 1, 1000),
+      mode: numberOption('course-mode', o.courseMode, 0, 5, true),
+    };
+  }
+  if (o.courseDir !== undefined && !(existsSync(o.courseDir) && statSync(o.courseDir).isDirectory())) {
+    throw new ImuError('IMU_ERR_FILE', `option '--course-dir': '${o.courseDir}' is not a folder`, { path: o.courseDir });
   }
   const log = consoleLog(io);
   const cleanups: Array<() => Promise<void>> = [];
@@ -121,12 +144,29 @@ async function serve(o: ServeOptions, io: CliIo): Promise<void> {
     recordDir: o.recordDir,
     calibrationStore: new CalibrationStore(),
     outputs,
+    ...(o.courseDir !== undefined ? { courseDir: resolve(o.courseDir) } : {}),
+    ...(course !== undefined ? { course } : {}),
     log,
   });
   io.out(`imu-bridge: ${source.kind} ${source.status().name} → open ${bridge.url}`);
   for (const out of outputs) io.out(`imu-bridge: ${String(out.status().kind)} → udp ${String(out.status().target)}`);
   printVrLink(vrViewUrls(bridge.http.host, bridge.http.port, bridge.http.accessToken === null ? {} : { token: bridge.http.accessToken }), io);
+  if (bridge.courseUrl !== null) io.out(`imu-bridge: course folder → open ${bridge.courseUrl}`);
+  let stopKeys: (() => void) | null = null;
+  const courseWs = bridge.courseWs;
+  if (courseWs !== null) {
+    io.out(`imu-bridge: course endpoint → ${courseWs.url} (the course pages' ws://localhost:${courseWs.port})`);
+    if (io.keys !== undefined) {
+      io.out('imu-bridge: keys go to the course board (our device: 0-5 stream mode, r reset, b bias); Ctrl-C quits');
+      stopKeys = readTerminalKeys(
+        io.keys,
+        (keys) => routeCourseKeys(keys, bridge.pipeline, courseWs, log),
+        () => process.kill(process.pid, 'SIGINT'),
+      );
+    }
+  }
   await io.interrupted();
+  stopKeys?.();
   io.err('stopping…');
   const closing = (async () => {
     await bridge.close();

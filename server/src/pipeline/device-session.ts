@@ -26,6 +26,8 @@ export interface DeviceSessionHandlers {
   reset(): void;
   /** A course text-stream record. */
   text(r: TextRecord): void;
+  /** Every non-blank line of a course text stream, as received (trimmed), for relaying. */
+  line?(text: string): void;
   /** The stream was recognised (or changed kind). */
   kind(k: StreamKind): void;
   /** An ack frame (answer to a host command). */
@@ -172,6 +174,8 @@ export class DeviceSession {
     d.on('frame', this.onFrame);
     d.on('warning', (w: DecoderWarning) => this.decoderWarning(w));
     d.on('text', (r: TextRecord) => this.h.text(r));
+    const onLine = this.h.line;
+    if (onLine) d.on('line', (l: string) => onLine(l));
     // A restarted stream is recognised again; only a change of kind is news.
     d.on('kind', (k: StreamKind) => {
       if (k === this.lastKind) return;

@@ -14,6 +14,10 @@ export interface OrientationUpdate {
   q: Readonly<Quat>;
   /** Bias-free body rate, rad/s, sensor frame. */
   rate: Readonly<Vec3>;
+  /** Calibrated specific force, m/s², sensor frame (zeros for a course text stream, which has none). */
+  acc?: Readonly<Vec3>;
+  /** Time since the previous sample, s (0 for a course text stream). */
+  dt?: number;
   /** Predicted orientation when prediction is on, else the same as `q`. */
   qOut: Readonly<Quat>;
   /** Prediction horizon in use, ms (0 when prediction is off). */

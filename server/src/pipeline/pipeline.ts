@@ -32,6 +32,8 @@ import type { CalibrationStore } from '../calibration/calibration-store.js';
 import type { OrientationOutput, OrientationUpdate } from './orientation-output.js';
 import { CourseBoardControl } from './course-board-control.js';
 
+const NO_ACC: Readonly<Vec3> = Object.freeze([0, 0, 0]) as Readonly<Vec3>;
+
 /** Where the pipeline's messages go (the WebSocket hub, or a test double). */
 export interface MessageSink {
   /** Newest-wins messages (orientation, plot). */
@@ -117,8 +119,9 @@ export class Pipeline {
   private lastState: SourceStatus['state'] | null = null;
   private deviceInfo: InfoFrame | null = null;
   private readonly outputs: OrientationOutput[] = [];
+  private readonly lineListeners: ((line: string) => void)[] = [];
   /** Reused per sample for the outputs (they copy what they keep). */
-  private readonly update: OrientationUpdate = { seq: 0, tUs: 0, hostMs: 0, q: [1, 0, 0, 0], rate: [0, 0, 0], qOut: [1, 0, 0, 0], predictMs: 0 };
+  private readonly update: OrientationUpdate = { seq: 0, tUs: 0, hostMs: 0, q: [1, 0, 0, 0], rate: [0, 0, 0], acc: [0, 0, 0], dt: 0, qOut: [1, 0, 0, 0], predictMs: 0 };
   /** Samples that went through the filters. */
   samples = 0;
 
@@ -178,6 +181,9 @@ export class Pipeline {
       text: (r) => this.textRecord(r),
       ack: (a) => this.link.ack(a),
       unsupported: (f) => this.link.unsupported(f),
+      line: (l) => {
+        for (const f of this.lineListeners) f(l);
+      },
       kind: (k) => {
         this.link.streamKind(k);
         this.log('info', k === 'binary' ? 'device speaks the binary protocol' : 'device speaks the course text stream: showing its own orientation (filters not used)');
@@ -215,6 +221,16 @@ export class Pipeline {
   }
 
   /** Adds a consumer of the main orientation (opentrack, SlimeVR, a library user); it is closed by {@link stop}. */
+  /** Calls `f` with every line of a course text stream as it arrives (the course server's relay). */
+  addLineListener(f: (line: string) => void): void {
+    this.lineListeners.push(f);
+  }
+
+  /** What the device speaks, null until recognised. */
+  get stream(): 'binary' | 'text' | null {
+    return this.session.stream;
+  }
+
   addOutput(output: OrientationOutput): void {
     this.outputs.push(output);
   }
@@ -371,7 +387,7 @@ export class Pipeline {
     const q = bank.quat();
     this.decimator.add(s, q);
     this.predictor.update(bank.rateOf(), s.dt);
-    if (this.outputs.length > 0) this.feedOutputs(s.seq, s.tUs, q, bank.rateOf());
+    if (this.outputs.length > 0) this.feedOutputs(s.seq, s.tUs, q, bank.rateOf(), s.acc, s.dt);
     const sink = this.sink;
     if (sink === null || sink.clientCount === 0) return;
     const rate = bank.rateOf();
@@ -395,8 +411,10 @@ export class Pipeline {
     sink.broadcastDroppable(msg);
   }
 
-  private feedOutputs(seq: number, tUs: number, q: Readonly<Quat>, rate: Readonly<Vec3>): void {
+  private feedOutputs(seq: number, tUs: number, q: Readonly<Quat>, rate: Readonly<Vec3>, acc: Readonly<Vec3> = NO_ACC, dt = 0): void {
     const u = this.update;
+    u.acc = acc;
+    u.dt = dt;
     u.seq = seq;
     u.tUs = tUs;
     u.hostMs = Date.now();

@@ -73,6 +73,13 @@ export function courseToEnu(q: Readonly<Quat>, out: Quat = [1, 0, 0, 0]): Quat {
   return quatNormalize(quatMultiply(COURSE_TO_ENU, q, out), out);
 }
 
+const ENU_TO_COURSE: Quat = [Math.SQRT1_2, -Math.SQRT1_2, 0, 0];
+
+/** The inverse of {@link courseToEnu}: `q_course = c⁻¹ ⊗ q_enu`, c = R_x(+90°) (docs/course.md). */
+export function enuToCourse(q: Readonly<Quat>, out: Quat = [1, 0, 0, 0]): Quat {
+  return quatNormalize(quatMultiply(ENU_TO_COURSE, q, out), out);
+}
+
 const INFO_NAMES: Record<string, { name: 'nReads/sec' | 'GYR_BIAS' | 'GYR_VAR' | 'ACC_BIAS' | 'ACC_VAR'; n: number }> = {
   'nReads/sec:': { name: 'nReads/sec', n: 1 },
   'GYR_BIAS:': { name: 'GYR_BIAS', n: 3 },

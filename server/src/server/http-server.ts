@@ -6,8 +6,8 @@ import { join } from 'node:path';
 import type { AddressInfo } from 'node:net';
 import { ImuError } from '../errors.js';
 import { dependencyDir, packagePath } from '../package-info.js';
-import { mimeTypeFor, resolveStaticPath, type StaticMount } from './static-files.js';
-import { importMapHashes, securityHeaders } from './security-headers.js';
+import { mimeTypeFor, resolveStaticFile, type StaticMount } from './static-files.js';
+import { importMapHashes, securityHeaders, type CspRelax } from './security-headers.js';
 
 /** Where the served files live. */
 export interface HttpServerOptions {
@@ -24,6 +24,8 @@ export interface HttpServerOptions {
    * fresh random one for a non-loopback bind, none on loopback (where the Host and Origin checks suffice).
    */
   accessToken?: string | null;
+  /** More folders to serve (e.g. `--course-dir` at `/course/`). */
+  extraMounts?: StaticMount[];
 }
 
 /** A listening server. */
@@ -77,7 +79,7 @@ export function bridgeMounts(webDir: string): StaticMount[] {
 /** Starts listening; resolves once bound. Throws `IMU_ERR_BAD_OPTION` when the port is taken or invalid. */
 export async function startHttpServer(opts: HttpServerOptions): Promise<HttpServerHandle> {
   const host = opts.host ?? '127.0.0.1';
-  const mounts = bridgeMounts(opts.webDir ?? packagePath('web'));
+  const mounts = [...bridgeMounts(opts.webDir ?? packagePath('web')), ...(opts.extraMounts ?? [])];
   const handle: HttpServerHandle = {
     server: createServer(),
     host,
@@ -147,11 +149,12 @@ async function handleRequest(
     res.end(req.method === 'HEAD' ? undefined : body);
     return;
   }
-  const file = resolveStaticPath(rawPath, mounts);
-  if (file === null) {
+  const found = resolveStaticFile(rawPath, mounts);
+  if (found === null) {
     sendError(res, h, rawPath.startsWith('/') ? 404 : 400, 'not found');
     return;
   }
+  const file = found.file;
   let size: number;
   try {
     const st = await fsp.stat(file);
@@ -165,11 +168,11 @@ async function handleRequest(
   if (type.startsWith('text/html')) {
     const html = await fsp.readFile(file, 'utf8');
     const body = Buffer.from(html, 'utf8');
-    writeHead(res, h, 200, type, body.length, importMapHashes(html));
+    writeHead(res, h, 200, type, body.length, importMapHashes(html), found.mount.csp);
     res.end(req.method === 'HEAD' ? undefined : body);
     return;
   }
-  writeHead(res, h, 200, type, size);
+  writeHead(res, h, 200, type, size, [], found.mount.csp);
   if (req.method === 'HEAD') {
     res.end();
     return;
@@ -179,9 +182,9 @@ async function handleRequest(
   stream.pipe(res);
 }
 
-function writeHead(res: ServerResponse, h: HttpServerHandle, status: number, type: string, length: number, hashes: string[] = []): void {
+function writeHead(res: ServerResponse, h: HttpServerHandle, status: number, type: string, length: number, hashes: string[] = [], relax: CspRelax = {}): void {
   res.writeHead(status, {
-    ...securityHeaders(h.origin, hashes),
+    ...securityHeaders(h.origin, hashes, relax),
     'Content-Type': type,
     'Content-Length': String(length),
   });

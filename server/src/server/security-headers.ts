@@ -15,15 +15,23 @@ export function importMapHashes(html: string): string[] {
   return out;
 }
 
+/** What a folder's pages need beyond the strict policy (the course's pages, `--course-dir`). */
+export interface CspRelax {
+  /** More WebSocket/fetch targets, e.g. `ws://localhost:8081`. */
+  connect?: readonly string[];
+  /** Inline `<style>` blocks and `style` attributes (the course's pages use them). */
+  inlineStyle?: boolean;
+}
+
 /** The CSP for a page served at `origin` (`http://HOST:PORT`), with extra script hashes. */
-export function contentSecurityPolicy(origin: string, scriptHashes: readonly string[] = []): string {
+export function contentSecurityPolicy(origin: string, scriptHashes: readonly string[] = [], relax: CspRelax = {}): string {
   const wsOrigin = origin.replace(/^http/, 'ws');
   return [
     "default-src 'self'",
     `script-src 'self'${scriptHashes.map((h) => ' ' + h).join('')}`,
-    "style-src 'self'",
+    relax.inlineStyle === true ? "style-src 'self' 'unsafe-inline'" : "style-src 'self'",
     "img-src 'self' data:",
-    `connect-src 'self' ${wsOrigin}`,
+    `connect-src 'self' ${wsOrigin}${(relax.connect ?? []).map((c) => ' ' + c).join('')}`,
     "object-src 'none'",
     "base-uri 'none'",
     "frame-ancestors 'none'",
@@ -32,9 +40,9 @@ export function contentSecurityPolicy(origin: string, scriptHashes: readonly str
 }
 
 /** Headers sent with every response (files and errors alike). */
-export function securityHeaders(origin: string, scriptHashes: readonly string[] = []): Record<string, string> {
+export function securityHeaders(origin: string, scriptHashes: readonly string[] = [], relax: CspRelax = {}): Record<string, string> {
   return {
-    'Content-Security-Policy': contentSecurityPolicy(origin, scriptHashes),
+    'Content-Security-Policy': contentSecurityPolicy(origin, scriptHashes, relax),
     'X-Content-Type-Options': 'nosniff',
     'Referrer-Policy': 'no-referrer',
     'Cross-Origin-Opener-Policy': 'same-origin',

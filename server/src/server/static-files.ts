@@ -1,6 +1,7 @@
 /** Maps request paths to files under a few fixed folders, refusing anything that could escape them. */
 import { realpathSync } from 'node:fs';
 import { extname, join, resolve, sep } from 'node:path';
+import type { CspRelax } from './security-headers.js';
 
 /** A URL prefix served from one folder, e.g. `/vendor/uplot/` → `node_modules/uplot/dist`. */
 export interface StaticMount {
@@ -8,6 +9,8 @@ export interface StaticMount {
   prefix: string;
   /** Absolute folder the prefix maps to. */
   dir: string;
+  /** What this folder's pages need beyond the strict CSP (the course's pages). */
+  csp?: CspRelax;
 }
 
 const MIME: Readonly<Record<string, string>> = Object.freeze({
@@ -43,6 +46,11 @@ export function mimeTypeFor(file: string): string {
  * symbolic link inside it).
  */
 export function resolveStaticPath(urlPath: string, mounts: readonly StaticMount[]): string | null {
+  return resolveStaticFile(urlPath, mounts)?.file ?? null;
+}
+
+/** {@link resolveStaticPath} with the mount's folder the file was found in. */
+export function resolveStaticFile(urlPath: string, mounts: readonly StaticMount[]): { file: string; root: string; mount: StaticMount } | null {
   if (!urlPath.startsWith('/') || urlPath.length > 1024) return null;
   let decoded: string;
   try {
@@ -63,7 +71,7 @@ export function resolveStaticPath(urlPath: string, mounts: readonly StaticMount[
   const root = resolve(mount.dir);
   const file = resolve(join(root, ...segments));
   if (!file.startsWith(root + sep)) return null;
-  return insideRealRoot(file, root) ? file : null;
+  return insideRealRoot(file, root) ? { file, root, mount } : null;
 }
 
 /** False when a symbolic link inside the folder leads out of it; a missing file passes (the caller answers 404). */
