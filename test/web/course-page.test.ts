@@ -113,6 +113,6 @@ describe('course pages on --course-ws', () => {
     expect(c.tags.QG).toBeGreaterThan(0);
     expect(c.tags.EA).toBeGreaterThan(0);
     // The page said "WebSocket is opened."; the board got only the bridge's mode digit.
-    expect(board.receivedText).toBe('2');
+    expect(board.receivedKeys).toBe('2');
   }, 60_000);
 });
