@@ -17,7 +17,7 @@ const SPEED = 10;
 
 async function main(): Promise<void> {
   const out = process.argv[2] ?? join(REPO, 'docs', 'screenshot.png');
-  const bridge = await startBridgeProcess(await replayDump(), 0, ['--speed', String(SPEED)]);
+  const bridge = await startBridgeProcess(await replayDump(), 0, ['--speed', String(SPEED), '--loop']);
   const browser = await launchChromium({ width: 1280, height: 800 });
   try {
     const { page } = browser;
