@@ -122,25 +122,6 @@ describe('WsHub', () => {
     d.ws.close();
   });
 
-  it('cork holds what is sent until uncork, then every message arrives in order', async () => {
-    await setup();
-    const c = await connect();
-    await c.next((m) => m.type === 'hello');
-    hub.cork();
-    hub.cork(); // nested, as a read inside a read
-    for (let seq = 0; seq < 3; seq++) hub.broadcastDroppable({ type: 'orientation', seq });
-    hub.broadcast({ type: 'log', level: 'info', message: 'x' });
-    hub.uncork();
-    await new Promise((r) => setImmediate(r));
-    await new Promise((r) => setImmediate(r));
-    expect(c.msgs.filter((m) => m.type !== 'hello')).toEqual([]);
-    hub.uncork();
-    hub.uncork(); // unbalanced: ignored
-    await c.next((m) => m.type === 'log');
-    expect(c.msgs.filter((m) => m.type !== 'hello').map((m) => m.seq ?? m.type)).toEqual([0, 1, 2, 'log']);
-    c.ws.close();
-  });
-
   it('rate-limits a flooding client with IMU_ERR_RATE_LIMITED', async () => {
     // A slow refill keeps the count independent of how long 80 sends take on a loaded machine.
     await setup({ commandsPerS: 1, commandBurst: 50 });

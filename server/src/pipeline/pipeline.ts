@@ -42,9 +42,6 @@ export interface MessageSink {
   broadcast(msg: object): void;
   readonly clientCount: number;
   readonly droppedMessages: number;
-  /** Optional: hold socket writes until {@link uncork}, so the messages of one source read leave together. */
-  cork?(): void;
-  uncork?(): void;
 }
 
 /** Options of {@link Pipeline}. */
@@ -127,14 +124,7 @@ export class Pipeline {
 
   private readonly onData = (chunk: Buffer): void => {
     this.recorder.write(chunk);
-    // The frames of one read (several after a stall) go out in one socket write per client, not one each.
-    const sink = this.sink;
-    sink?.cork?.();
-    try {
-      this.session.push(chunk);
-    } finally {
-      sink?.uncork?.();
-    }
+    this.session.push(chunk);
   };
   private readonly onStatus = (s: SourceStatus): void => this.sourceStatus(s);
   private readonly onEnd = (): void => this.log('info', 'replay finished');

@@ -4,7 +4,6 @@
  */
 import type { IncomingMessage } from 'node:http';
 import type { Duplex } from 'node:stream';
-import type { Socket } from 'node:net';
 import { WebSocketServer, WebSocket, type RawData } from 'ws';
 import { ImuError, type ImuErrorCode } from '../errors.js';
 import { MAX_MESSAGE_BYTES, parseClientMessage, type Command, type CommandId } from './command-schema.js';
@@ -77,8 +76,6 @@ export class WsHub {
   private readonly onUpgrade: (req: IncomingMessage, socket: Duplex, head: Buffer) => void;
   /** Droppable messages skipped for congested clients since start. */
   droppedMessages = 0;
-  private corkDepth = 0;
-  private readonly corked: Socket[] = [];
 
   constructor(
     private readonly http: HttpServerHandle,
@@ -97,24 +94,6 @@ export class WsHub {
   /** Number of connected clients. */
   get clientCount(): number {
     return this.clients.size;
-  }
-
-  /** Holds every client's socket writes until {@link uncork} (nestable, like `net.Socket.cork`). */
-  cork(): void {
-    if (this.corkDepth++ > 0) return;
-    for (const c of this.clients.values()) {
-      const sock = socketOf(c.ws);
-      if (sock === null) continue;
-      sock.cork();
-      this.corked.push(sock);
-    }
-  }
-
-  /** Releases {@link cork}: what was sent since leaves in one write per client. */
-  uncork(): void {
-    if (this.corkDepth === 0 || --this.corkDepth > 0) return;
-    for (const sock of this.corked) sock.uncork();
-    this.corked.length = 0;
   }
 
   /** Sends a droppable message (orientation, plot): skipped for a congested client, newest wins. */
@@ -282,12 +261,6 @@ export class WsHub {
       c.pending = null;
     }
   }
-}
-
-/** The TCP socket under a ws WebSocket (ws keeps it as `_socket`; it corks its own frames the same way), or null. */
-function socketOf(ws: WebSocket): Socket | null {
-  const sock = (ws as unknown as { _socket?: Socket })._socket;
-  return sock !== undefined && typeof sock.cork === 'function' && !sock.destroyed ? sock : null;
 }
 
 function errorOf(err: unknown, handlers: WsHubHandlers): { code: ImuErrorCode; message: string } {
