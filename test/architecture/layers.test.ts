@@ -42,6 +42,9 @@ const PENDING: ReadonlySet<string> = new Set([
   'pipeline/course-board-control.ts -> server/ws-hub.ts',
   'pipeline/course-board-control.ts -> server/command-schema.ts',
   'pipeline/device-link.ts -> server/ws-hub.ts',
+  // The course endpoint takes LogLevel (moving to contract/) and the loopback test from server/.
+  'outputs/course-ws.ts -> server/ws-hub.ts',
+  'outputs/course-ws.ts -> server/http-server.ts',
 ]);
 
 function sourceFiles(): string[] {

@@ -12,7 +12,7 @@ const CAL: DeviceCalibration = {
 };
 
 function sample(mag: [number, number, number] | null): ImuSample {
-  return { seq: 7, tUs: 1234, t: 0.5, dt: 0.004, gyr: [0.11, 0.18, 0.33], acc: [1.11, 0.2 + 0.99 * 2, -0.3 + 1.02 * 9.81], mag, flags: 3 };
+  return { seq: 7, tUs: 1234, t: 0.5, dt: 0.004, gyr: [0.11, 0.18, 0.33], acc: [1.11, 0.2 + 0.99 * 2, -0.3 + 1.02 * 9.81], mag, flags: 3, clip: 0 };
 }
 
 describe('applyCalibration', () => {

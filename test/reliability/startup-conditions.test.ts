@@ -31,14 +31,16 @@ describe('serve: start-up conditions', () => {
     expect(serve.running).toBe(true);
   }, 20_000);
 
-  it('--host 0.0.0.0 warns that the network can control the tracker', async () => {
+  it('--host 0.0.0.0 warns what the network can reach and prints the URL with its access token', async () => {
     const io = bufferIo();
     const done = runCli(['serve', '--simulate', '--host', '0.0.0.0', '--http-port', '0'], io);
     const t0 = Date.now();
     while (!io.stdout.includes('open http://') && Date.now() - t0 < 10_000) await new Promise((r) => setTimeout(r, 20));
     io.interrupt();
     expect(await done).toBe(EXIT_OK);
-    expect(io.stderr).toContain('warning: listening on 0.0.0.0: anyone on your network can open the page and control the tracker');
+    expect(io.stderr).toContain('warning: listening on 0.0.0.0: anyone on your network can load the page');
+    expect(io.stderr).toContain('need the access token in the printed URL');
+    expect(io.stdout).toMatch(/open http:\/\/[^\s]+\?token=[A-Za-z0-9_-]{22}/);
     expect(io.stdout).toContain('open http://');
   }, 15_000);
 
