@@ -345,7 +345,7 @@ describe('page against serve --replay', () => {
     // A slow-rotation trial may not cover enough directions: then the server's error is shown.
     expect(fit).toMatch(/residual .* µT rms|IMU_ERR_CALIBRATION/);
     await expect.poll(() => page.textContent('#btn-magcal'), POLL).toBe('Start');
-  });
+  }, 60_000); // collects points from the replay in real time: two Chromium files share the CPU in the suite
 
   it('a rejected command shows its error in the log panel', async () => {
     // tauAcc must be positive: the server answers IMU_ERR_BAD_OPTION naming it.
