@@ -124,7 +124,9 @@ afterAll(async () => {
   await bridge?.stop();
 });
 
-describe('page against serve --replay', () => {
+// Each step waits up to STEP_TIMEOUT for the page under software rendering while the suite runs
+// other files beside it: a test gets two steps' worth before vitest gives up on it.
+describe('page against serve --replay', { timeout: 2 * STEP_TIMEOUT }, () => {
   it('loads without console errors and WebGL draws the scene', async () => {
     const stats = await page.evaluate(() => {
       const c = document.querySelector('#scene-host canvas') as HTMLCanvasElement;
