@@ -8,7 +8,8 @@ export default defineConfig({
     globalSetup: ['test/setup/build-dist.ts', 'test/setup/build-virtual-teensy.ts'],
     testTimeout: 30_000,
     hookTimeout: 60_000,
-    // Browser, pty and accuracy tests are CPU-heavy; two workers match the CI machine.
-    maxWorkers: 2,
+    // Browser, pty and real-time tests are CPU-heavy: beside each other on 2 cores the page tests
+    // stalled (a different one each full run), so files run one at a time (~8 min).
+    maxWorkers: 1,
   },
 });
