@@ -6,6 +6,7 @@
 import { createSocket, type Socket } from 'node:dgram';
 import { isIP } from 'node:net';
 import { checkOption } from '../errors.js';
+import { checkUdpTarget, formatUdpTarget } from './udp-target.js';
 import { quatCopy, quatIsFinite, quatMultiply, type Quat } from '../math/quat.js';
 import type { Vec3 } from '../math/vec3.js';
 import type { OrientationOutput, OrientationUpdate } from '../pipeline/orientation-output.js';
@@ -66,9 +67,8 @@ export class OpentrackSender implements OrientationOutput {
 
   constructor(options: OpentrackSenderOptions = {}) {
     const o = { ...DEFAULT_OPENTRACK_OPTIONS, ...options };
-    checkOption(Number.isInteger(o.port) && o.port >= 1 && o.port <= 65535, 'port', `${o.port} is not a UDP port 1..65535`);
+    checkUdpTarget(o.host, o.port);
     checkOption(Number.isFinite(o.rateHz) && o.rateHz >= 0 && o.rateHz <= 10_000, 'rateHz', `${o.rateHz} is outside 0..10000 Hz`);
-    checkOption(o.host === 'localhost' || isIP(o.host) !== 0, 'host', `'${o.host}' is not an IP address (or localhost)`);
     this.host = o.host;
     this.port = o.port;
     this.rateHz = o.rateHz;
@@ -95,7 +95,7 @@ export class OpentrackSender implements OrientationOutput {
   }
 
   status(): Record<string, unknown> {
-    return { kind: 'opentrack', target: `${this.host.includes(':') ? `[${this.host}]` : this.host}:${this.port}`, rateHz: this.rateHz, sent: this.sent, skipped: this.skipped, errors: this.errors, lastError: this.lastError };
+    return { kind: 'opentrack', target: formatUdpTarget(this.host, this.port), rateHz: this.rateHz, sent: this.sent, skipped: this.skipped, errors: this.errors, lastError: this.lastError };
   }
 
   /** Stops sending; datagrams already handed to the socket are flushed first (at most ~100 ms). */

@@ -9,6 +9,7 @@ import { createSocket, type Socket } from 'node:dgram';
 import { isIP } from 'node:net';
 import { systemClock, type Clock, type TimerHandle } from '../clock.js';
 import { checkOption } from '../errors.js';
+import { checkUdpTarget, formatUdpTarget } from './udp-target.js';
 import { quatIsFinite, quatMultiply, type Quat } from '../math/quat.js';
 import type { OrientationOutput, OrientationUpdate } from '../pipeline/orientation-output.js';
 import { headingResetQuat } from './opentrack-pose.js';
@@ -89,9 +90,8 @@ export class SlimeVrSender implements OrientationOutput {
   constructor(options: SlimeVrSenderOptions = {}) {
     const { clock, ...rest } = options;
     const o = { ...DEFAULT_SLIMEVR_OPTIONS, ...rest };
-    checkOption(Number.isInteger(o.port) && o.port >= 1 && o.port <= 65535, 'port', `${o.port} is not a UDP port 1..65535`);
+    checkUdpTarget(o.host, o.port);
     checkOption(Number.isFinite(o.rateHz) && o.rateHz > 0 && o.rateHz <= 1000, 'rateHz', `${o.rateHz} is outside (0, 1000] Hz`);
-    checkOption(o.host === 'localhost' || isIP(o.host) !== 0, 'host', `'${o.host}' is not an IP address (or localhost)`);
     checkOption(Object.hasOwn(SLIME_POSITIONS, o.position), 'position', `'${o.position}' is not one of ${Object.keys(SLIME_POSITIONS).join(', ')}`);
     checkOption(typeof o.deviceName === 'string' && o.deviceName.length > 0, 'deviceName', 'must be a non-empty string');
     this.o = o;
@@ -136,7 +136,7 @@ export class SlimeVrSender implements OrientationOutput {
   }
 
   status(): Record<string, unknown> {
-    return { kind: 'slimevr', target: `${this.host.includes(':') ? `[${this.host}]` : this.host}:${this.port}`, state: this.state, sent: this.sent, errors: this.errors, lastError: this.lastError };
+    return { kind: 'slimevr', target: formatUdpTarget(this.host, this.port), state: this.state, sent: this.sent, errors: this.errors, lastError: this.lastError };
   }
 
   async close(): Promise<void> {
