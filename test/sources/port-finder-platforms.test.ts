@@ -5,7 +5,7 @@
  * serial number from it). CI runs Linux only, so these recorded lists are the other platforms' proof.
  */
 import { describe, expect, it } from 'vitest';
-import { findBySerialNumber, findTeensy, listPorts, parsePnpId } from '../../server/src/sources/port-finder.js';
+import { findByPath, findBySerialNumber, findTeensy, listPorts, parsePnpId } from '../../server/src/sources/port-finder.js';
 
 const NO_SYSFS = { sysRoot: '/nonexistent-sys', devRoot: '/nonexistent-dev' };
 
@@ -62,5 +62,25 @@ describe('listPorts per platform', () => {
     expect(mac.reason).toMatchObject({ code: 'IMU_ERR_PORT_LIST', message: expect.stringContaining('IOKit failure') });
     const linux = await listPorts(async () => [], NO_SYSFS, 'linux');
     expect(linux.reason?.message).toMatch(/udev/);
+  });
+});
+
+describe('findByPath per platform', () => {
+  it('Windows: COM names compare case-insensitively, the \\\\.\\ device form included', async () => {
+    const ports = await listPorts(async () => WINDOWS, NO_SYSFS, 'win32');
+    expect(findByPath(ports, 'com4', 'win32')?.serialNumber).toBe('12345670');
+    expect(findByPath(ports, '\\\\.\\COM4', 'win32')?.serialNumber).toBe('12345670');
+    expect(findByPath(ports, 'COM40', 'win32')).toBeUndefined();
+  });
+
+  it('macOS: the callout /dev/cu.* node users open is the listed /dev/tty.* device', async () => {
+    const ports = await listPorts(async () => MACOS, NO_SYSFS, 'darwin');
+    expect(findByPath(ports, '/dev/cu.usbmodem123456701', 'darwin')?.serialNumber).toBe('12345670');
+    expect(findByPath(ports, '/dev/tty.usbmodem123456701', 'darwin')?.serialNumber).toBe('12345670');
+    expect(findByPath(ports, '/dev/cu.usbmodem999', 'darwin')).toBeUndefined();
+  });
+
+  it('Linux: paths compare exactly', () => {
+    expect(findByPath([{ path: '/dev/ttyACM0', isTeensy: true, serialNumber: '1' }], '/dev/ttyacm0', 'linux')).toBeUndefined();
   });
 });

@@ -226,6 +226,21 @@ describe('SerialSource on a socat pseudo-terminal', () => {
     }
   });
 
+  it('learns the USB serial number behind an explicit --port path from the port list off Linux', async () => {
+    const pair = await openPtyPair();
+    const src = track(
+      new SerialSource({
+        path: pair.a,
+        silenceTimeoutMs: 0,
+        platform: 'darwin',
+        lister: async () => [{ path: pair.a, vendorId: '16c0', productId: '0483', serialNumber: '7654320' }],
+      }),
+    );
+    src.start();
+    const st = await waitStatus(src, (x) => x.state === 'open' && x.serialNumber !== undefined);
+    expect(st).toMatchObject({ path: pair.a, serialNumber: '7654320' });
+  });
+
   it('finds the device again by its USB serial number under a new path', async () => {
     const first = await openPtyPair();
     const second = await openPtyPair();

@@ -119,6 +119,21 @@ export function findBySerialNumber(ports: readonly PortInfo[], serialNumber: str
   return ports.find((p) => p.serialNumber === serialNumber);
 }
 
+/**
+ * The listed port that `path` names, as the OS spells paths: Windows compares case-insensitively
+ * and accepts the `\\.\COMn` device form; macOS lists the dial-in `/dev/tty.*` node, which is the
+ * same device as the callout `/dev/cu.*` node users are told to open.
+ */
+export function findByPath(ports: readonly PortInfo[], path: string, platform: NodeJS.Platform = process.platform): PortInfo | undefined {
+  const key = (p: string): string => {
+    if (platform === 'win32') return p.replace(/^\\\\\.\\/, '').toUpperCase();
+    if (platform === 'darwin') return p.replace(/^\/dev\/cu\./, '/dev/tty.');
+    return p;
+  };
+  const wanted = key(path);
+  return ports.find((p) => key(p.path) === wanted);
+}
+
 /** A plain-text table of `ports` (one line each, a header first), or a note when there are none. */
 export function formatPortTable(ports: readonly PortInfo[]): string {
   if (ports.length === 0) return '(no serial ports found)';

@@ -13,6 +13,7 @@ import { checkOption } from '../errors.js';
 import { systemClock, type Clock, type TimerHandle } from '../clock.js';
 import type { ByteSource, SourceState, SourceStatus } from './byte-source.js';
 import {
+  findByPath,
   findBySerialNumber,
   findTeensy,
   formatPortTable,
@@ -51,6 +52,8 @@ export interface SerialSourceOptions {
   sysRoot: string;
   /** Time source of the watchdog, presence check and backoff; default the system clock (tests pass a fake one). */
   clock: Clock;
+  /** Whose conventions apply when the serial number behind `path` is learned (sysfs on Linux, the port list elsewhere); default `process.platform`. */
+  platform: NodeJS.Platform;
 }
 
 /** Defaults of {@link SerialSourceOptions}. */
@@ -62,6 +65,7 @@ export const DEFAULT_SERIAL_SOURCE_OPTIONS: Readonly<SerialSourceOptions> = Obje
   maxWriteQueueBytes: 4096,
   sysRoot: '/sys',
   clock: systemClock,
+  platform: process.platform,
 });
 
 /** OS errors that a retry will not fix without the user (state `error` instead of `waiting`). */
@@ -261,25 +265,35 @@ export class SerialSource extends EventEmitter implements ByteSource {
       this.lastDataMs = this.options.clock.now();
       this.armSilenceTimer(gen);
       this.startPresenceCheck(gen, path);
-      if (this.current.serialNumber === undefined) this.learnSerialNumber(path);
+      if (this.current.serialNumber === undefined) this.learnSerialNumber(gen, path);
       this.setStatus('open');
     });
   }
 
   /**
-   * Reads the USB serial number behind an explicitly given path (a symlink such as
-   * /dev/serial/by-id/… is resolved), so the device's calibration can be stored and the device
-   * found again if it comes back under another path. Not USB (a pty, a UART): nothing changes.
+   * Learns the USB serial number behind an explicitly given path, so the device's calibration can
+   * be stored and the device found again if it comes back under another path. On Linux sysfs
+   * answers at once (a symlink such as /dev/serial/by-id/… is resolved); elsewhere the port list
+   * does, and the status is sent again once it is known. Not USB (a pty, a UART): nothing changes.
    */
-  private learnSerialNumber(path: string): void {
-    let real: string;
-    try {
-      real = realpathSync(path);
-    } catch {
+  private learnSerialNumber(gen: number, path: string): void {
+    if (this.options.platform === 'linux') {
+      let real: string;
+      try {
+        real = realpathSync(path);
+      } catch {
+        return;
+      }
+      const serialNumber = sysfsPortInfo(real, this.options.sysRoot).serialNumber;
+      if (serialNumber !== undefined) this.current.serialNumber = serialNumber;
       return;
     }
-    const serialNumber = sysfsPortInfo(real, this.options.sysRoot).serialNumber;
-    if (serialNumber !== undefined) this.current.serialNumber = serialNumber;
+    void listPorts(this.options.lister, undefined, this.options.platform).then((ports) => {
+      const serialNumber = findByPath(ports, path, this.options.platform)?.serialNumber;
+      if (serialNumber === undefined || gen !== this.generation || !this.running || this.current.serialNumber !== undefined) return;
+      this.current.serialNumber = serialNumber;
+      this.setStatus(this.current.state);
+    });
   }
 
   /** The open port closed or failed under us (unplug, I/O error). */
