@@ -32,7 +32,7 @@ describe('defaultConfigDir', () => {
 describe('CalibrationStore', () => {
   it('a missing file is empty, without error', () => {
     const store = new CalibrationStore({ dir: join(dir, 'not-yet') });
-    expect(store.load()).toEqual({ devices: {} });
+    expect(store.load()).toEqual({ devices: new Map() });
     expect(store.get('ABC')).toBeNull();
   });
 
@@ -43,19 +43,19 @@ describe('CalibrationStore', () => {
     const store = new CalibrationStore({ dir: sub });
     const res = store.load();
     expect(res.error).toBeUndefined();
-    expect(res.devices['TEENSY-123']).toEqual(CAL);
+    expect(res.devices.get('TEENSY-123')).toEqual(CAL);
     expect(store.get('TEENSY-123')).toEqual(CAL);
     // A second device keeps the first.
     store.save('OTHER', { ...CAL, gyroBias: [0, 0, 0] });
     const again = new CalibrationStore({ dir: sub }).load();
-    expect(Object.keys(again.devices).sort()).toEqual(['OTHER', 'TEENSY-123']);
+    expect([...again.devices.keys()].sort()).toEqual(['OTHER', 'TEENSY-123']);
     expect(JSON.parse(readFileSync(join(sub, 'calibration.json'), 'utf8')).version).toBe(1);
   });
 
   it('reports a corrupt file instead of throwing', () => {
     writeFileSync(join(dir, 'calibration.json'), '{ not json');
     const res = new CalibrationStore({ dir }).load();
-    expect(res.devices).toEqual({});
+    expect(res.devices.size).toBe(0);
     expect(res.error?.code).toBe('IMU_ERR_CALIBRATION');
     writeFileSync(join(dir, 'calibration.json'), '[1, 2]');
     expect(new CalibrationStore({ dir }).load().error?.code).toBe('IMU_ERR_CALIBRATION');
@@ -64,7 +64,7 @@ describe('CalibrationStore', () => {
   it('skips an invalid entry, keeps the valid ones and names the bad one', () => {
     writeFileSync(join(dir, 'calibration.json'), JSON.stringify({ version: 1, devices: { GOOD: CAL, BAD: { ...CAL, accScale: [0, 1, 1] } } }));
     const res = new CalibrationStore({ dir }).load();
-    expect(Object.keys(res.devices)).toEqual(['GOOD']);
+    expect([...res.devices.keys()]).toEqual(['GOOD']);
     expect(res.error?.code).toBe('IMU_ERR_CALIBRATION');
     expect(res.error?.message).toContain('BAD');
   });
@@ -76,5 +76,41 @@ describe('CalibrationStore', () => {
     // A file where the directory should be.
     writeFileSync(join(dir, 'blocker'), 'x');
     expect(() => new CalibrationStore({ dir: join(dir, 'blocker') }).save('X', CAL)).toThrowError(expect.objectContaining({ code: 'IMU_ERR_FILE' }));
+  });
+
+  // Serial numbers come from the device's USB descriptor and the file from the user: either may be
+  // the name of an Object.prototype member, which must be data like any other serial.
+  it.each(['__proto__', 'constructor', 'toString', 'hasOwnProperty', 'valueOf'])('a serial number %s is an ordinary key', (serial) => {
+    const store = new CalibrationStore({ dir });
+    store.load();
+    expect(store.get(serial)).toBeNull();
+    expect(store.get('GOOD')).toBeNull();
+    store.save('GOOD', CAL);
+    store.save(serial, { ...CAL, gyroBias: [0.5, 0.25, -0.125] });
+    const raw = JSON.parse(readFileSync(join(dir, 'calibration.json'), 'utf8')) as { devices: object };
+    expect(Object.keys(raw.devices).sort()).toEqual(['GOOD', serial].sort());
+    const again = new CalibrationStore({ dir });
+    const res = again.load();
+    expect(res.error).toBeUndefined();
+    expect([...res.devices.keys()].sort()).toEqual(['GOOD', serial].sort());
+    expect(again.get(serial)?.gyroBias).toEqual([0.5, 0.25, -0.125]);
+    expect(again.get('GOOD')).toEqual(CAL);
+    // Nothing leaked onto Object.prototype or the store's own lookups.
+    expect(({} as Record<string, unknown>).gyroBias).toBeUndefined();
+    expect(again.get('gyroBias')).toBeNull();
+  });
+
+  it('a file whose device entries are named like Object.prototype members loads them as entries', () => {
+    const text = `{"version":1,"devices":{"__proto__":${JSON.stringify({ ...CAL, gyroBias: [1, 2, 3] })},"constructor":{"gyroBias":"bad"},"toString":${JSON.stringify(CAL)}}}`;
+    writeFileSync(join(dir, 'calibration.json'), text);
+    const store = new CalibrationStore({ dir });
+    const res = store.load();
+    expect([...res.devices.keys()].sort()).toEqual(['__proto__', 'toString']);
+    expect(res.error?.code).toBe('IMU_ERR_CALIBRATION');
+    expect(res.error?.details?.skipped).toEqual(['constructor']);
+    expect(store.get('__proto__')?.gyroBias).toEqual([1, 2, 3]);
+    expect(store.get('constructor')).toBeNull();
+    expect(store.get('hasOwnProperty')).toBeNull();
+    expect(store.get('magOffset')).toBeNull();
   });
 });

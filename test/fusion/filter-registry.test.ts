@@ -54,3 +54,28 @@ describe('filter registry', () => {
     }
   });
 });
+
+// Names from a page or a config: Object.prototype members are unknown names like any other.
+const PROTO_NAMES = ['__proto__', 'constructor', 'toString', 'hasOwnProperty', 'valueOf', 'isPrototypeOf'];
+
+describe('filter registry: names that are Object.prototype members', () => {
+  it.each(PROTO_NAMES)('filter name %s is IMU_ERR_UNKNOWN_FILTER', (name) => {
+    expect(() => createFilter(name)).toThrowError(expect.objectContaining({ code: 'IMU_ERR_UNKNOWN_FILTER' }));
+  });
+
+  it.each(PROTO_NAMES)('param name %s is refused by every filter, at creation and on setParams, and changes nothing', (key) => {
+    for (const { name, defaultParams } of listFilters()) {
+      // JSON.parse makes '__proto__' an own key, as a WebSocket message would.
+      for (const value of [5, true, {}, 'x']) {
+        const params = JSON.parse(`{${JSON.stringify(key)}: ${JSON.stringify(value)}}`) as object;
+        expect(() => createFilter(name, params), `${name} ${key}=${JSON.stringify(value)}`).toThrowError(expect.objectContaining({ code: 'IMU_ERR_BAD_OPTION' }));
+        const f = createFilter(name);
+        expect(() => f.setParams(params)).toThrowError(expect.objectContaining({ code: 'IMU_ERR_BAD_OPTION' }));
+        expect(f.getParams()).toEqual(defaultParams);
+        expect(Object.getPrototypeOf(f.getParams())).toBe(Object.prototype);
+        // Still creatable with its own params afterwards (the page's last params are re-applied on a switch).
+        expect(createFilter(name, f.getParams()).getParams()).toEqual(defaultParams);
+      }
+    }
+  });
+});

@@ -10,7 +10,8 @@ export function mergeParams<T extends object>(current: Readonly<T>, options: unk
   checkOption(typeof options === 'object' && options !== null && !Array.isArray(options), filter, 'params must be an object');
   const known = current as Record<string, unknown>;
   for (const [key, value] of Object.entries(options as Record<string, unknown>)) {
-    checkOption(key in known, key, `unknown param of filter '${filter}' (known: ${Object.keys(known).join(', ')})`);
+    // Own keys only: 'constructor' or 'toString' from a page is an unknown param, not Object.prototype's.
+    checkOption(Object.hasOwn(known, key), key, `unknown param of filter '${filter}' (known: ${Object.keys(known).join(', ')})`);
     const want = typeof known[key];
     if (want === 'number') checkOption(typeof value === 'number' && Number.isFinite(value), key, 'must be a finite number');
     else checkOption(typeof value === want, key, `must be a ${want}`);

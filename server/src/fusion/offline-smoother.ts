@@ -74,7 +74,7 @@ export function smoothOffline(input: SmoothInput, opts: SmoothOptions): Float64A
   checkOption(input.t.length >= n && input.gyr.length >= 3 * n && input.acc.length >= 3 * n && input.mag.length >= 3 * n, 'input', 'arrays shorter than length');
   const heading = { ...DEFAULT_OFFLINE_HEADING_PARAMS, ...opts.heading };
   for (const [key, v] of Object.entries(heading)) {
-    checkOption(key in DEFAULT_OFFLINE_HEADING_PARAMS, key, 'unknown offline heading parameter');
+    checkOption(Object.hasOwn(DEFAULT_OFFLINE_HEADING_PARAMS, key), key, 'unknown offline heading parameter');
     checkOption(typeof v === 'number' && Number.isFinite(v) && v >= 0, key, 'must be a finite number ≥ 0');
   }
   const q = smooth6D(input, opts.params);

@@ -550,7 +550,7 @@ export class VqfFilter implements OrientationFilter {
 /** Checks every param (known name, type, range); returns them. */
 function validate(p: VqfParams): VqfParams {
   for (const key of Object.keys(p)) {
-    checkOption(key in DEFAULT_VQF_PARAMS, key, 'unknown VQF parameter');
+    checkOption(Object.hasOwn(DEFAULT_VQF_PARAMS, key), key, 'unknown VQF parameter');
     const v = (p as unknown as Record<string, unknown>)[key];
     if (BOOL_PARAMS.has(key)) {
       checkOption(typeof v === 'boolean', key, 'must be true or false');

@@ -80,22 +80,23 @@ export function enuToCourse(q: Readonly<Quat>, out: Quat = [1, 0, 0, 0]): Quat {
   return quatNormalize(quatMultiply(ENU_TO_COURSE, q, out), out);
 }
 
-const INFO_NAMES: Record<string, { name: 'nReads/sec' | 'GYR_BIAS' | 'GYR_VAR' | 'ACC_BIAS' | 'ACC_VAR'; n: number }> = {
-  'nReads/sec:': { name: 'nReads/sec', n: 1 },
-  'GYR_BIAS:': { name: 'GYR_BIAS', n: 3 },
-  'GYR_VAR:': { name: 'GYR_VAR', n: 3 },
-  'ACC_BIAS:': { name: 'ACC_BIAS', n: 3 },
-  'ACC_VAR:': { name: 'ACC_VAR', n: 3 },
-};
+// Maps: a line's first word is the board's, and 'constructor' or '__proto__' must be unknown, not a prototype member.
+const INFO_NAMES = new Map<string, { name: 'nReads/sec' | 'GYR_BIAS' | 'GYR_VAR' | 'ACC_BIAS' | 'ACC_VAR'; n: number }>([
+  ['nReads/sec:', { name: 'nReads/sec', n: 1 }],
+  ['GYR_BIAS:', { name: 'GYR_BIAS', n: 3 }],
+  ['GYR_VAR:', { name: 'GYR_VAR', n: 3 }],
+  ['ACC_BIAS:', { name: 'ACC_BIAS', n: 3 }],
+  ['ACC_VAR:', { name: 'ACC_VAR', n: 3 }],
+]);
 
 /** Field counts of the pose-tracking lines (NP and PD print one value per photodiode axis). */
-const POSE_LINES: Record<string, { min: number; max: number }> = {
-  QH: { min: 4, max: 4 },
-  PS: { min: 3, max: 3 },
-  BS: { min: 3, max: 3 },
-  NP: { min: 1, max: 16 },
-  PD: { min: 1, max: 16 },
-};
+const POSE_LINES = new Map<string, { min: number; max: number }>([
+  ['QH', { min: 4, max: 4 }],
+  ['PS', { min: 3, max: 3 }],
+  ['BS', { min: 3, max: 3 }],
+  ['NP', { min: 1, max: 16 }],
+  ['PD', { min: 1, max: 16 }],
+]);
 
 /** Parses one line (no terminator); 'unknown' or 'malformed' when it is not a record. */
 export function parseCourseLine(line: string): TextRecord | 'unknown' | 'malformed' {
@@ -137,12 +138,12 @@ export function parseCourseLine(line: string): TextRecord | 'unknown' | 'malform
       return v ? { kind: 'flat', gyrDeg: v[0], accDeg: v[1], compDeg: v[2] } : 'malformed';
     }
     default: {
-      const info = INFO_NAMES[head];
+      const info = INFO_NAMES.get(head);
       if (info) {
         const v = nums(info.n);
         return v ? { kind: 'info', name: info.name, values: v } : 'malformed';
       }
-      const pose = POSE_LINES[head];
+      const pose = POSE_LINES.get(head);
       if (pose) {
         const n = f.length - 1;
         const v = n >= pose.min && n <= pose.max ? nums(n) : null;

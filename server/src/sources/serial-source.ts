@@ -246,7 +246,7 @@ export class SerialSource extends EventEmitter implements ByteSource {
       if (err) {
         this.port = null;
         const osCode = osErrorCode(err);
-        const hint = osCode !== undefined ? USER_ERRORS[osCode] : undefined;
+        const hint = osCode !== undefined && Object.hasOwn(USER_ERRORS, osCode) ? USER_ERRORS[osCode] : undefined;
         // Still unplugged: keep saying so rather than "no such file" on every attempt.
         const prev = this.current.error?.code;
         if (osCode === 'ENOENT' && (prev === 'IMU_ERR_PORT_CLOSED' || prev === 'IMU_ERR_PORT_SILENT')) {
