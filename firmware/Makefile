@@ -5,6 +5,8 @@
 #                 test/vectors/ matches what the core generates
 #   make vectors  regenerate test/vectors/*.hex and vectors.json (commit them)
 #   make arm      compile core + sketch for Cortex-M4 against arm-shim/
+#   make frame-script  build/host/imu_frame_script: frames from a text script,
+#                 encoded by the core (the host's end-to-end tests play it)
 #   make virtual  the virtual Teensy: core + sketch + virtual/ (host Teensy core,
 #                 MPU-9250/AK8963 model) as build/virtual/imu_virtual_teensy
 #   make clean    remove build/
@@ -36,7 +38,7 @@ VIRTUAL_OBJ := $(patsubst virtual/%.cpp,$(BUILD)/virtual/sim/%.o,$(VIRTUAL_SRC))
 VIRTUAL_SKETCH_OBJ := $(BUILD)/virtual/imu_teensy.ino.o
 VIRTUAL_BIN := $(BUILD)/virtual/imu_virtual_teensy
 
-.PHONY: all test vectors check-vectors arm virtual clean
+.PHONY: all test vectors check-vectors arm virtual frame-script clean
 all: test arm virtual
 
 test: $(BUILD)/host/imu_tests check-vectors
@@ -56,12 +58,22 @@ $(BUILD)/host/test/%.o: test/%.cpp
 	@mkdir -p $(dir $@)
 	$(HOST_CXX) $(HOST_CXXFLAGS) -c $< -o $@
 
+frame-script: $(BUILD)/host/imu_frame_script
+
+$(BUILD)/host/imu_frame_script: $(BUILD)/host/test/frame_script.o $(HOST_CORE_OBJ)
+	$(HOST_CXX) $(HOST_CXXFLAGS) -o $@ $^
+
 vectors: $(BUILD)/host/gen_vectors
 	@mkdir -p $(VECTORS_DIR)
 	./$(BUILD)/host/gen_vectors $(VECTORS_DIR)
 
 # The committed vectors must be what the current core produces.
-check-vectors: $(BUILD)/host/gen_vectors
+check-frame-script: $(BUILD)/host/imu_frame_script
+
+$(BUILD)/host/imu_frame_script: $(BUILD)/host/test/frame_script.o $(HOST_CORE_OBJ)
+	$(HOST_CXX) $(HOST_CXXFLAGS) -o $@ $^
+
+vectors: $(BUILD)/host/gen_vectors
 	@rm -rf $(BUILD)/vectors && mkdir -p $(BUILD)/vectors
 	./$(BUILD)/host/gen_vectors $(BUILD)/vectors
 	@diff -r -x vectors.md $(BUILD)/vectors $(VECTORS_DIR) \

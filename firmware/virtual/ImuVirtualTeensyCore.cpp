@@ -43,6 +43,9 @@
  *   stall-every=SECONDS    a stalled transfer every SECONDS
  *   stall-ms=MS            length of a stall, default 15 (Wire's wait_idle: 15-16 ms)
  *   clock-error=FRACTION   the MPU's clock runs this much slow, default 0.002
+ *   nack-at=SECONDS        the first I2C transfer from then on gets no address
+ *                          acknowledge (a glitch on the bus; repeatable)
+ *   nack-every=SECONDS     a NACKed transfer every SECONDS
  */
 
 #include <Arduino.h>
@@ -85,6 +88,8 @@ struct Options {
     std::vector<double> stallAtS;
     double stallEveryS = 0;
     uint32_t stallMs = 15;
+    std::vector<double> nackAtS;
+    double nackEveryS = 0;
     uint32_t seed = 1;
     uint32_t microsStart = 0;
     bool trace = false;
@@ -311,6 +316,36 @@ bool wireTransferMayProceed() {
     return true;
 }
 
+size_t nextNackAt = 0;
+uint64_t nextNackEveryUs = 0;
+
+/**
+ * True when this transfer is the one a glitch hits: no slave acknowledges its
+ * address, so Wire's endTransmission returns 2 and requestFrom 0 (WireKinetis).
+ */
+bool wireNackDue() {
+    const uint64_t now = hostNowUs();
+    bool nack = false;
+    if (nextNackAt < options.nackAtS.size() && now >= options.nackAtS[nextNackAt] * 1e6) {
+        nextNackAt++;
+        nack = true;
+    }
+    if (options.nackEveryS > 0) {
+        const uint64_t periodUs = static_cast<uint64_t>(options.nackEveryS * 1e6);
+        if (nextNackEveryUs == 0) {
+            nextNackEveryUs = periodUs;
+        }
+        if (now >= nextNackEveryUs) {
+            nextNackEveryUs = now + periodUs;
+            nack = true;
+        }
+    }
+    if (nack) {
+        trace("I2C address NACK", now);
+    }
+    return nack;
+}
+
 void usage(const char* message) {
     std::fprintf(stderr, "imu_virtual_teensy: %s\n", message);
     std::exit(2);
@@ -353,6 +388,10 @@ void addFault(const std::string& spec) {
         options.stallEveryS = number(name, value);
     } else if (name == "stall-ms") {
         options.stallMs = static_cast<uint32_t>(number(name, value));
+    } else if (name == "nack-at") {
+        options.nackAtS.push_back(number(name, value));
+    } else if (name == "nack-every") {
+        options.nackEveryS = number(name, value);
     } else if (name == "clock-error") {
         f.clockError = number(name, value);
     } else if (!name.empty()) {
@@ -575,6 +614,9 @@ uint8_t TwoWire::endTransmission(uint8_t) {
     if (!wireOn || !wireTransferMayProceed()) {
         return 4;
     }
+    if (wireNackDue()) {
+        return 2;
+    }
     return sim->i2cWrite(txAddress, wireTx.data(), wireTx.size());
 }
 
@@ -583,7 +625,7 @@ uint8_t TwoWire::endTransmission(void) { return endTransmission(static_cast<uint
 uint8_t TwoWire::requestFrom(uint8_t address, uint8_t quantity, uint8_t) {
     wireRx.assign(quantity > BUFFER_LENGTH ? BUFFER_LENGTH : quantity, 0);
     wireRxIndex = 0;
-    if (!wireOn || !wireTransferMayProceed()) {
+    if (!wireOn || !wireTransferMayProceed() || wireNackDue()) {
         wireRx.clear();
         return 0;
     }

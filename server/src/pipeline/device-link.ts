@@ -231,10 +231,8 @@ export class DeviceLink {
     this.state = 'unsupported';
     this.error = { code: 'IMU_ERR_PROTOCOL_VERSION', message };
     this.failAll('IMU_ERR_PROTOCOL_VERSION', message);
-    if (changed) {
-      this.events.log('error', message, 'IMU_ERR_PROTOCOL_VERSION');
-      this.events.changed();
-    }
+    // No log line here: the converter logs this frame (replays too, where the link is read-only).
+    if (changed) this.events.changed();
   }
 
   /** An ack frame: settles the oldest pending command of that type. */

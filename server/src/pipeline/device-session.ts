@@ -221,7 +221,8 @@ export class DeviceSession {
   }
 
   private converterWarning(w: ConverterWarning): void {
-    this.h.log('warn', w.message, w.code);
+    // An unknown protocol stops every conversion: an error, the one line the console and page get for it.
+    this.h.log(w.code === 'IMU_ERR_PROTOCOL_VERSION' ? 'error' : 'warn', w.message, w.code);
   }
 }
 
