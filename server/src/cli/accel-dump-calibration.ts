@@ -8,6 +8,7 @@ import { ImuError } from '../errors.js';
 import { readDumpSamples } from '../protocol/dump-reader.js';
 import { StartupGyroBias } from '../calibration/gyro-bias.js';
 import { fitAccelSixPosition, type AccelSixPositionFit } from '../calibration/accel-six-position.js';
+import { checkInputFile } from './input-file-check.js';
 
 /** Options of {@link fitDumpAccelerometer}. */
 export interface AccelDumpOptions {
@@ -28,6 +29,7 @@ export interface AccelDumpFit extends AccelSixPositionFit {
 export function fitDumpAccelerometer(path: string, options: AccelDumpOptions = {}): AccelDumpFit {
   const windowS = options.windowS ?? 0.5;
   const cosMax = Math.cos(((options.maxTiltDeg ?? 15) * Math.PI) / 180);
+  checkInputFile(path, 'calibrate accel', ['dump'], 'dump');
   let buf: Buffer;
   try {
     buf = readFileSync(path);

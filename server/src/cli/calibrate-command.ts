@@ -8,9 +8,11 @@ import { CalibrationStore } from '../calibration/calibration-store.js';
 import { IDENTITY_CALIBRATION, type DeviceCalibration } from '../calibration/calibration.js';
 import type { CliIo } from './cli-io.js';
 import { fitDumpAccelerometer } from './accel-dump-calibration.js';
+import { checkInputFile } from './input-file-check.js';
 
 /** Fits the magnetometer samples of a dump (µT, sensor frame). */
 export function fitDumpMagnetometer(path: string): EllipsoidFit & { points: number } {
+  checkInputFile(path, 'calibrate mag', ['dump'], 'dump');
   let buf: Buffer;
   try {
     buf = readFileSync(path);

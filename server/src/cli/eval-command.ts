@@ -7,6 +7,7 @@ import type { PredictionScore } from './prediction-score.js';
 import { evaluateTrials, readBaseline, type BaselineScore, type TrialResult } from './trial-evaluation.js';
 import { checkFilterName, warnIgnoredFilter } from './fuse-command.js';
 import { numberOption, UsageError, type CliIo } from './cli-io.js';
+import { checkInputFile } from './input-file-check.js';
 
 /** A trial beside its baseline score: `delta` = ours − baseline (total, degrees); `worse` when > 0. */
 export interface BaselineComparison {
@@ -83,6 +84,7 @@ export function registerEvalCommand(program: Command, io: CliIo): void {
     .action((paths: string[], o: { filter: string; mag: boolean; predict?: string; csv?: boolean; baseline?: string; offline?: boolean; json?: boolean }, cmd: Command) => {
       checkFilterName(o.filter);
       warnIgnoredFilter(cmd, o.offline === true, io);
+      for (const p of paths) checkInputFile(p, 'eval', ['trial-csv'], 'trial');
       const predictMs = o.predict === undefined ? undefined : numberOption('predict', o.predict, 0, 500);
       if (o.offline === true && predictMs !== undefined) throw new UsageError('--predict scores a causal filter; it cannot be combined with --offline');
       const baseline = o.baseline === undefined ? null : readBaseline(o.baseline);

@@ -5,6 +5,7 @@ import { ImuError } from '../errors.js';
 import { DEFAULT_FILTER_NAME, listFilters } from '../fusion/filter-registry.js';
 import { loadSeries, runFilter, runOffline, type SampleSeries } from './sample-series.js';
 import { UsageError, type CliIo } from './cli-io.js';
+import { checkInputFile } from './input-file-check.js';
 import type { SessionCounters } from '../pipeline/device-session.js';
 
 /** The CSV text of estimates `quats` (4·n) at the series' times. */
@@ -52,7 +53,8 @@ export function registerFuseCommand(program: Command, io: CliIo): void {
     .action((input: string, o: { out: string; filter: string; mag: boolean; offline?: boolean }, cmd: Command) => {
       checkFilterName(o.filter);
       warnIgnoredFilter(cmd, o.offline === true, io);
-      const { series, counters } = loadSeries(input);
+      const kind = checkInputFile(input, 'fuse', ['dump', 'trial-csv']) as 'dump' | 'trial-csv';
+      const { series, counters } = loadSeries(input, kind);
       const quats = o.offline === true ? runOffline(series, o.mag) : runFilter(series, { filter: o.filter, useMag: o.mag }).quats;
       try {
         writeFileSync(o.out, estimatesCsv(series, quats));

@@ -83,9 +83,12 @@ export function isTrialPath(path: string): boolean {
   return /\.csv(\.gz)?$/i.test(path);
 }
 
-/** Loads a dump or a trial (with the dump's counters); `IMU_ERR_FILE` when unreadable. */
-export function loadSeries(path: string): { series: SampleSeries; trial: Trial | null; counters: SessionCounters | null } {
-  if (isTrialPath(path)) {
+/** Loads a dump or a trial (with the dump's counters), `kind` by default told by the name; `IMU_ERR_FILE` when unreadable. */
+export function loadSeries(
+  path: string,
+  kind: 'dump' | 'trial-csv' = isTrialPath(path) ? 'trial-csv' : 'dump',
+): { series: SampleSeries; trial: Trial | null; counters: SessionCounters | null } {
+  if (kind === 'trial-csv') {
     const trial = readTrial(path);
     return { series: seriesFromTrial(trial), trial, counters: null };
   }

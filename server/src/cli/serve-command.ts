@@ -25,6 +25,7 @@ import { numberOption, UsageError, type CliIo } from './cli-io.js';
 import { COURSE_WS_DEFAULT_PORT } from '../outputs/course-ws.js';
 import { readTerminalKeys } from './terminal-keys.js';
 import { routeCourseKeys } from './course-terminal.js';
+import { checkInputFile } from './input-file-check.js';
 
 /** The recording `--auto` replays when no device is found. */
 export const BUNDLED_REPLAY = packagePath('data', 'replay', 'broad-02-synth.dump');
@@ -190,23 +191,11 @@ function printVrLink(urls: string[], io: CliIo): void {
   io.out(qrTerminal(qrSymbol(urls[0]), io.isTTY));
 }
 
-/** `--replay` needs a regular, non-empty file: a FIFO would block the read (and the shutdown), a folder or an empty file replays nothing. */
-function checkReplayFile(path: string): void {
-  let st;
-  try {
-    st = statSync(path);
-  } catch {
-    throw new ImuError('IMU_ERR_FILE', `replay file '${path}' not found`, { path });
-  }
-  if (st.isDirectory()) throw new ImuError('IMU_ERR_FILE', `'${path}' is a folder, not a recording: give a .dump file (from \`imu-bridge record\` or the page's Record)`, { path });
-  if (!st.isFile()) throw new ImuError('IMU_ERR_FILE', `'${path}' is not a regular file (a FIFO or device): record it to a file first with \`imu-bridge record\``, { path });
-  if (st.size === 0) throw new ImuError('IMU_ERR_FILE', `'${path}' is empty: nothing to replay`, { path });
-}
-
 async function chooseSource(o: ServeOptions, speed: number, io: CliIo, cleanups: Array<() => Promise<void>>): Promise<ByteSource> {
   if (o.port !== undefined) return new SerialSource({ path: o.port });
   if (o.replay !== undefined) {
-    checkReplayFile(o.replay);
+    // A FIFO would block the read (and the shutdown); a folder, an empty file or a trial CSV replays nothing.
+    checkInputFile(o.replay, 'serve --replay', ['dump', 'course-text'], 'replay file');
     return new ReplaySource({ path: o.replay, loop: o.loop === true, speed });
   }
   if (o.simulate === 'teensy') {

@@ -5,9 +5,11 @@ import { ImuError } from '../errors.js';
 import { readTrial } from '../dataset/trial-reader.js';
 import { synthDump } from '../dataset/synth-dump.js';
 import type { CliIo } from './cli-io.js';
+import { checkInputFile } from './input-file-check.js';
 
 /** Writes `synthDump(readTrial(trialPath))` to `out`; returns the byte count. */
 export function synthToFile(trialPath: string, out: string): number {
+  checkInputFile(trialPath, 'synth', ['trial-csv'], 'trial');
   const dump = synthDump(readTrial(trialPath));
   try {
     writeFileSync(out, dump);

@@ -32,7 +32,7 @@ export interface Trial {
 const HEADER = 't,gyr_x,gyr_y,gyr_z,acc_x,acc_y,acc_z,mag_x,mag_y,mag_z,quat_w,quat_x,quat_y,quat_z,movement';
 const COLUMNS = 15;
 
-/** Reads a trial from a `.csv` or `.csv.gz` file; throws `IMU_ERR_FILE` if unreadable, `IMU_ERR_BAD_TRIAL` if malformed. */
+/** Reads a trial from a CSV file, gzip-compressed or not (told by its first bytes); throws `IMU_ERR_FILE` if unreadable, `IMU_ERR_BAD_TRIAL` if malformed. */
 export function readTrial(path: string): Trial {
   let buf: Buffer;
   try {
@@ -40,7 +40,7 @@ export function readTrial(path: string): Trial {
   } catch (err) {
     throw new ImuError('IMU_ERR_FILE', `cannot read trial '${path}': ${(err as Error).message}`, { path });
   }
-  if (path.endsWith('.gz')) {
+  if (buf.length >= 2 && buf[0] === 0x1f && buf[1] === 0x8b) {
     try {
       buf = gunzipSync(buf);
     } catch (err) {
