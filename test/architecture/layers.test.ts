@@ -17,7 +17,7 @@ const SRC = join(ROOT, 'server', 'src');
  * own name (errors.ts → `errors`), a folder is its name.
  */
 export const LAYERS: readonly (readonly string[])[] = [
-  ['errors', 'clock'],
+  ['errors', 'clock', 'make-dir'],
   ['math', 'package-info'],
   ['sample'],
   ['protocol'],

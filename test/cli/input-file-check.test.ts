@@ -79,4 +79,12 @@ describe('the CLI checks every input at the door', () => {
     expect(await runCli(['fuse', renamed, '--out', join(dir, 'est-renamed.csv')], io)).toBe(0);
     expect(readFileSync(join(dir, 'est-renamed.csv'), 'utf8').split('\n')[0]).toBe('t,w,x,y,z');
   });
+
+  it('serve --record-dir that cannot be made (under /proc) fails at once with IMU_ERR_FILE', async () => {
+    const io = bufferIo();
+    const dump = 'data/replay/broad-02-synth.dump';
+    expect(await runCli(['serve', '--replay', dump, '--http-port', '0', '--record-dir', '/proc/imu-bridge-test/rec'], io)).toBe(EXIT_RUNTIME);
+    expect(io.stderr).toMatch(/IMU_ERR_FILE.*option '--record-dir': cannot make folder '\/proc\/imu-bridge-test\/rec'/);
+    expect(io.stdout).not.toContain('open http');
+  });
 });

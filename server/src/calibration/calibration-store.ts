@@ -4,9 +4,10 @@
  * `~/.config/imu-bridge/`. Written atomically (temp file + rename); a missing file is empty and a
  * corrupt one is reported (not thrown) so the bridge runs uncalibrated instead of crashing.
  */
-import { mkdirSync, readFileSync, renameSync, writeFileSync, unlinkSync } from 'node:fs';
+import { readFileSync, renameSync, writeFileSync, unlinkSync } from 'node:fs';
 import { homedir } from 'node:os';
 import { dirname, join } from 'node:path';
+import { makeDirectory } from '../make-dir.js';
 import { ImuError } from '../errors.js';
 import { validateCalibration, type DeviceCalibration } from './calibration.js';
 
@@ -96,7 +97,7 @@ export class CalibrationStore {
     const dir = dirname(this.path);
     const tmp = `${this.path}.${process.pid}.tmp`;
     try {
-      mkdirSync(dir, { recursive: true });
+      makeDirectory(dir);
       writeFileSync(tmp, `${JSON.stringify({ version: FILE_VERSION, devices: Object.fromEntries(this.devices) }, null, 2)}\n`, { mode: 0o644 });
       renameSync(tmp, this.path);
     } catch (err) {

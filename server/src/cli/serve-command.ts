@@ -26,6 +26,7 @@ import { COURSE_WS_DEFAULT_PORT } from '../outputs/course-ws.js';
 import { readTerminalKeys } from './terminal-keys.js';
 import { routeCourseKeys } from './course-terminal.js';
 import { checkInputFile } from './input-file-check.js';
+import { makeDirectory } from '../make-dir.js';
 
 /** The recording `--auto` replays when no device is found. */
 export const BUNDLED_REPLAY = packagePath('data', 'replay', 'broad-02-synth.dump');
@@ -81,12 +82,12 @@ export function registerServeCommand(program: Command, io: CliIo): void {
     .option('--course-rate <hz>', 'course endpoint: lines per second computed from our fusion', '100')
     .option('--course-mode <n>', 'course endpoint: stream mode of the computed lines (1 FLAT, 2 THREED, 3 GYR, 4 ACC, 5 QC, 0 nReads/sec)', '2')
     .option('--course-dir <dir>', "serve a course folder (the course's pages) at /course/ of the bridge's own origin")
-    .action(async (o: ServeOptions) => {
-      await serve(o, io);
+    .action(async (o: ServeOptions, cmd: Command) => {
+      await serve(o, io, cmd.getOptionValueSource('recordDir') === 'cli');
     });
 }
 
-async function serve(o: ServeOptions, io: CliIo): Promise<void> {
+async function serve(o: ServeOptions, io: CliIo, recordDirGiven: boolean): Promise<void> {
   const chosen = [o.port !== undefined, o.replay !== undefined, o.simulate !== undefined, o.auto === true].filter(Boolean).length;
   if (chosen > 1) throw new UsageError('choose one of --port, --replay, --simulate, --auto');
   if (chosen === 0) throw new UsageError('no source: give --port PATH, --replay FILE, --simulate or --auto');
@@ -117,6 +118,14 @@ async function serve(o: ServeOptions, io: CliIo): Promise<void> {
   }
   if (o.courseDir !== undefined && !(existsSync(o.courseDir) && statSync(o.courseDir).isDirectory())) {
     throw new ImuError('IMU_ERR_FILE', `option '--course-dir': '${o.courseDir}' is not a folder`, { path: o.courseDir });
+  }
+  // A folder given on purpose is made now, so one that cannot be (read-only, under /proc) fails here, not at the first Record.
+  if (recordDirGiven) {
+    try {
+      makeDirectory(o.recordDir);
+    } catch (err) {
+      throw new ImuError('IMU_ERR_FILE', `option '--record-dir': cannot make folder '${o.recordDir}': ${(err as Error).message}`, { path: o.recordDir });
+    }
   }
   const log = consoleLog(io);
   const cleanups: Array<() => Promise<void>> = [];

@@ -1,6 +1,6 @@
 /** Raw recordings started from the page: only into the recording folder, names validated, failures reported. */
 import { EventEmitter } from 'node:events';
-import { mkdirSync } from 'node:fs';
+import { makeDirectory } from '../make-dir.js';
 import { join, resolve } from 'node:path';
 import { ImuError } from '../errors.js';
 import { RECORD_NAME_RE } from '../server/command-schema.js';
@@ -57,7 +57,7 @@ export class Recorder extends EventEmitter {
     if (this.opening !== null) throw new ImuError('IMU_ERR_RECORDING', 'a recording is already starting');
     const path = join(this.dir, name);
     try {
-      mkdirSync(this.dir, { recursive: true });
+      makeDirectory(this.dir);
     } catch (err) {
       throw this.failed(new ImuError('IMU_ERR_RECORDING', `cannot create recording folder ${this.dir}: ${(err as Error).message}`, { path: this.dir }));
     }
