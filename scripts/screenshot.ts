@@ -25,7 +25,7 @@ async function main(): Promise<void> {
     const deadline = Date.now() + 120_000;
     // Fast-forward to the moving part, then back to 1× so the plots show ~10 s of real motion.
     for (;;) {
-      const pos = (await page.evaluate('window.__imu && window.__imu.status && window.__imu.status.replay ? window.__imu.status.replay.position_s : 0')) as number;
+      const pos = (await page.evaluate('window.__imu && window.__imu.status && window.__imu.status.replay ? window.__imu.status.replay.positionS : 0')) as number;
       if (pos >= SHOW_AT_S - 10) break;
       if (Date.now() > deadline) throw new Error(`replay did not reach ${SHOW_AT_S - 10} s`);
       await page.waitForTimeout(200);

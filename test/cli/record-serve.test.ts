@@ -102,7 +102,7 @@ describe('serve (child process)', () => {
         if (m.type === 'reply') res(m);
       }),
     );
-    ws.send(JSON.stringify({ type: 'cmd', id: 1, cmd: 'record_start', args: { name: 'shutdown.dump' } }));
+    ws.send(JSON.stringify({ type: 'cmd', id: 1, cmd: 'recordStart', args: { name: 'shutdown.dump' } }));
     expect(await reply).toMatchObject({ ok: true });
     ws.close();
     const code = await new Promise<number | null>((res) => {

@@ -6,7 +6,7 @@ import { CourseBoardControl } from '../../server/src/pipeline/course-board-contr
 import { parseCourseLine, type TextRecord } from '../../server/src/protocol/text-stream-parser.js';
 import { Pipeline, type MessageSink } from '../../server/src/pipeline/pipeline.js';
 import { SerialSource } from '../../server/src/sources/serial-source.js';
-import type { StatusMessage } from '../../server/src/pipeline/status-message.js';
+import type { StatusMessage } from '../../server/src/contract/ws-messages.js';
 import { openPtyPair } from '../helpers/pty.js';
 import { CourseBoardPty } from '../helpers/course-board-pty.js';
 import { OrientationFirmware, PoseFirmware, yawSwing } from '../helpers/course-firmware.js';
@@ -140,10 +140,10 @@ describe('course boards on a real pty', () => {
       expect(board.receivedKeys).toBe('2');
       const st = status();
       expect(st.stream).toBe('text');
-      expect(st.course).toMatchObject({ firmware: 'orientation', mode: 2, mode_name: 'THREED', auto_selects: 1 });
-      expect(st.course?.gyr_bias?.length).toBe(3);
-      expect(st.course?.reads_per_sec).toBeGreaterThan(80);
-      expect(st.counters.text_bad_lines).toBe(0);
+      expect(st.course).toMatchObject({ firmware: 'orientation', mode: 2, modeName: 'THREED', autoSelects: 1 });
+      expect(st.course?.gyrBias?.length).toBe(3);
+      expect(st.course?.readsPerSec).toBeGreaterThan(80);
+      expect(st.counters.textBadLines).toBe(0);
       expect(sink.orientations.every((o) => o.filter === 'device')).toBe(true);
       // The board turns after 5 s: the head turns with it.
       await until('the head to turn', () => quatAngleBetween(sink.orientations[0].q, sink.orientations[sink.orientations.length - 1].q) > 0.5);
@@ -155,7 +155,7 @@ describe('course boards on a real pty', () => {
       board = await CourseBoardPty.open(pair.b, new OrientationFirmware());
       await until('orientation after the replug', () => sink.orientations.length > before + 50);
       expect(board.receivedKeys).toBe('2');
-      expect(status().course).toMatchObject({ mode: 2, auto_selects: 1 });
+      expect(status().course).toMatchObject({ mode: 2, autoSelects: 1 });
       expect(status().source.reconnects).toBeGreaterThanOrEqual(1);
     } finally {
       await board.close();
@@ -173,7 +173,7 @@ describe('course boards on a real pty', () => {
     try {
       await until('orientation from the streaming board', () => sink.orientations.length > 100);
       expect(board.receivedKeys).toBe('');
-      expect(status().course).toMatchObject({ auto_selects: 0 });
+      expect(status().course).toMatchObject({ autoSelects: 0 });
 
       await board.close();
       await pair.kill();
@@ -182,12 +182,12 @@ describe('course boards on a real pty', () => {
       await until('the pose-tracking firmware recognised', () => status().course?.firmware === 'pose-tracking' && sink.orientations.length > 300);
       const st = status();
       expect(board.receivedKeys).toBe('');
-      expect(st.course).toMatchObject({ firmware: 'pose-tracking', base_station_mode: 1, auto_selects: 0 });
+      expect(st.course).toMatchObject({ firmware: 'pose-tracking', baseStationMode: 1, autoSelects: 0 });
       expect(st.course?.pose.PS).toEqual([0, 0, -500]);
-      expect(st.counters.text_bad_lines).toBe(0);
+      expect(st.counters.textBadLines).toBe(0);
       // The page's keys reach it: '0' selects base station A.
-      p.command({ cmd: 'course_key', key: '0' });
-      await until('base-station mode A', () => status().course?.base_station_mode === 0);
+      p.command({ cmd: 'courseKey', key: '0' });
+      await until('base-station mode A', () => status().course?.baseStationMode === 0);
     } finally {
       await board.close();
       await p.stop();

@@ -14,7 +14,7 @@ describe('FilterBank', () => {
     const q = b.quat();
     expect(Math.hypot(...q)).toBeCloseTo(1, 9);
     expect(b.rateOf()[2]).toBeCloseTo(0.5, 1);
-    expect(Number.isFinite(b.flatAngles().comp_deg)).toBe(true);
+    expect(Number.isFinite(b.flatAngles().compDeg)).toBe(true);
   });
 
   it('switches filters with fresh state and remembered params; refuses unknown names and bad params', () => {

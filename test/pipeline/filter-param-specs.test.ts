@@ -38,17 +38,19 @@ describe('filter param specs', () => {
     }
   });
 
-  it('wraps numbers as {value, min, max, unit}, keeps booleans and unknown params bare', () => {
-    expect(describeParams('madgwick', { beta: 0.1, useMag: true, extra: 3 })).toEqual({ beta: { value: 0.1, min: 0, max: 1, unit: 'rad/s' }, useMag: true, extra: 3 });
-    expect(describeParams('no-such-filter', { a: 1 })).toEqual({ a: 1 });
+  it('describes numbers with range and unit, and booleans', () => {
+    expect(describeParams('madgwick', { beta: 0.1, useMag: true }, { beta: 0.041, useMag: true })).toEqual({
+      beta: { type: 'number', value: 0.1, default: 0.041, min: 0, max: 1, unit: 'rad/s', label: 'beta', doc: '' },
+      useMag: { type: 'boolean', value: true, default: true, label: 'useMag', doc: '' },
+    });
   });
 
   it("hello carries the spec form, with the values last set by set_params", () => {
     const p = new Pipeline(new IdleSource(), { startupBias: false });
     const before = p.hello() as { filters: Array<{ name: string; params: Record<string, unknown> }> };
-    expect(before.filters.find((f) => f.name === 'vqf')!.params.tauAcc).toEqual({ value: 3, min: 0, max: 30, unit: 's' });
-    expect(before.filters.find((f) => f.name === 'vqf')!.params.motionBiasEstEnabled).toBe(true);
-    p.command({ cmd: 'set_params', params: { tauAcc: 1.5 } });
+    expect(before.filters.find((f) => f.name === 'vqf')!.params.tauAcc).toMatchObject({ value: 3, min: 0, max: 30, unit: 's' });
+    expect(before.filters.find((f) => f.name === 'vqf')!.params.motionBiasEstEnabled).toMatchObject({ type: 'boolean', value: true });
+    p.command({ cmd: 'setParams', params: { tauAcc: 1.5 } });
     const after = p.hello() as typeof before;
     expect(after.filters.find((f) => f.name === 'vqf')!.params.tauAcc).toMatchObject({ value: 1.5 });
   });

@@ -51,9 +51,9 @@ describe('Pipeline', () => {
     const sink = new Sink();
     p = new Pipeline(src, { recordDir: mkdtempSync(join(tmpdir(), 'imu-pl-')) });
     p.start(sink);
-    const rec = (await p.command({ cmd: 'record_start', name: 'r.dump' })) as { path: string };
+    const rec = (await p.command({ cmd: 'recordStart', name: 'r.dump' })) as { path: string };
     for (let i = 0; i < dump.length; i += 97) src.emit('data', dump.subarray(i, i + 97));
-    const stopped = (await p.command({ cmd: 'record_stop' })) as { bytes: number };
+    const stopped = (await p.command({ cmd: 'recordStop' })) as { bytes: number };
     expect(stopped.bytes).toBe(dump.length);
     expect(readFileSync(rec.path).equals(dump)).toBe(true);
     const ori = sink.msgs.filter((m) => m.type === 'orientation');
@@ -63,10 +63,10 @@ describe('Pipeline', () => {
     expect(Math.hypot(...q)).toBeCloseTo(1, 9);
     const st = p.status();
     expect(st.counters.samples).toBe(p.samples);
-    expect(st.counters.crc_errors).toBe(0);
+    expect(st.counters.crcErrors).toBe(0);
     expect(st.device).toMatchObject({ rateHz: 286, gyroFsDps: 2000 });
     expect(st.stream).toBe('binary');
-    expect(st.rate_hz).toBeGreaterThan(0);
+    expect(st.rateHz).toBeGreaterThan(0);
     expect(st.source.state).toBe('open');
   });
 
@@ -75,7 +75,7 @@ describe('Pipeline', () => {
     const logs: string[] = [];
     p = new Pipeline(src, { recordDir: mkdtempSync(join(tmpdir(), 'imu-pl-')), log: (_l, m) => logs.push(m) });
     p.start(new Sink());
-    const rec = (await p.command({ cmd: 'record_start', name: 'shut.dump' })) as { path: string };
+    const rec = (await p.command({ cmd: 'recordStart', name: 'shut.dump' })) as { path: string };
     src.emit('data', dump.subarray(0, 5000));
     await p.stop();
     expect(readFileSync(rec.path).equals(dump.subarray(0, 5000))).toBe(true);
@@ -89,18 +89,18 @@ describe('Pipeline', () => {
     const sink = new Sink();
     p = new Pipeline(src, { recordDir: mkdtempSync(join(tmpdir(), 'imu-pl-')) });
     p.start(sink);
-    expect(p.command({ cmd: 'set_filter', name: 'madgwick' })).toMatchObject({ filter: 'madgwick' });
-    expect(p.command({ cmd: 'set_params', params: { beta: 0.05 } })).toMatchObject({ params: { beta: 0.05 } });
-    expect(p.command({ cmd: 'set_compare', filters: ['vqf'] })).toEqual({ compare: ['vqf'] });
-    expect(p.command({ cmd: 'set_predict', enabled: true, horizon_ms: 30 })).toEqual({ enabled: true, horizon_ms: 30 });
+    expect(p.command({ cmd: 'setFilter', name: 'madgwick' })).toMatchObject({ filter: 'madgwick' });
+    expect(p.command({ cmd: 'setParams', params: { beta: 0.05 } })).toMatchObject({ params: { beta: 0.05 } });
+    expect(p.command({ cmd: 'setCompare', filters: ['vqf'] })).toEqual({ compare: ['vqf'] });
+    expect(p.command({ cmd: 'setPredict', enabled: true, horizonMs: 30 })).toEqual({ enabled: true, horizonMs: 30 });
     src.emit('data', dump.subarray(0, 3000));
     const last = sink.msgs.filter((m) => m.type === 'orientation').pop()!;
     expect(last.filter).toBe('madgwick');
-    expect(last.predict_ms).toBe(30);
+    expect(last.predictMs).toBe(30);
     expect(Object.keys(last.compare as object)).toEqual(['vqf']);
-    expect((last.q_pred as number[]).length).toBe(4);
-    expect(() => p.command({ cmd: 'replay_pause' })).toThrow(expect.objectContaining({ code: 'IMU_ERR_BAD_OPTION' }));
-    expect(() => p.command({ cmd: 'set_filter', name: 'nope' })).toThrow(expect.objectContaining({ code: 'IMU_ERR_UNKNOWN_FILTER' }));
+    expect((last.qPred as number[]).length).toBe(4);
+    expect(() => p.command({ cmd: 'replayPause' })).toThrow(expect.objectContaining({ code: 'IMU_ERR_BAD_OPTION' }));
+    expect(() => p.command({ cmd: 'setFilter', name: 'nope' })).toThrow(expect.objectContaining({ code: 'IMU_ERR_UNKNOWN_FILTER' }));
     expect(p.status().filter.name).toBe('madgwick');
   });
 
@@ -114,7 +114,7 @@ describe('Pipeline', () => {
     src.emit('data', dump);
     const st = p.status();
     expect(st.counters.resets).toBe(1);
-    expect(st.counters.resyncs + st.counters.crc_errors + st.counters.bad_frames).toBeGreaterThanOrEqual(1);
+    expect(st.counters.resyncs + st.counters.crcErrors + st.counters.badFrames).toBeGreaterThanOrEqual(1);
     expect(sink.msgs.some((m) => m.type === 'log' && m.code === 'IMU_ERR_DEVICE_RESET')).toBe(true);
     expect(p.samples).toBeGreaterThan(2500);
   });
@@ -132,7 +132,7 @@ describe('Pipeline', () => {
     let st = p.status();
     expect(st.counters.resets).toBe(0);
     expect(st.counters.lost).toBe(0);
-    expect(st.counters.time_jumps).toBe(0);
+    expect(st.counters.timeJumps).toBe(0);
     expect(st.counters.samples).toBe(2 * onePass.samples);
     expect(st.counters.frames).toBe(2 * onePass.frames);
     expect(st.counters.bytes).toBe(2 * dump.length);
@@ -148,13 +148,13 @@ describe('Pipeline', () => {
     expect(sink.msgs.some((m) => m.type === 'log' && m.code === 'IMU_ERR_DEVICE_RESET')).toBe(true);
   });
 
-  it('counts device time jumps in status.counters.time_jumps', () => {
+  it('counts device time jumps in status.counters.timeJumps', () => {
     const src = new FakeSource();
     p = new Pipeline(src, { recordDir: mkdtempSync(join(tmpdir(), 'imu-pl-')) });
     p.start(new Sink());
     const frames = synthDump({ ...trial, t: trial.t.map((t, i) => (i < 100 ? t : t + 5)) }).subarray(0, 200 * 30);
     src.emit('data', frames);
-    expect(p.status().counters.time_jumps).toBe(1);
+    expect(p.status().counters.timeJumps).toBe(1);
   });
 
   it('shows the orientation of a board running the course text stream', async () => {
@@ -173,6 +173,6 @@ describe('Pipeline', () => {
     expect(Object.keys(last.compare as object)).toEqual(['device-gyro']);
     const q = last.q as number[];
     expect(Math.hypot(...q)).toBeCloseTo(1, 6);
-    expect(p.status().counters.text_records).toBeGreaterThan(60);
+    expect(p.status().counters.textRecords).toBeGreaterThan(60);
   });
 });

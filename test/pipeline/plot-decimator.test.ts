@@ -16,8 +16,8 @@ describe('PlotDecimator', () => {
     expect(b).not.toBeNull();
     expect(b!.t.length).toBe(100);
     expect(b!.gyr[0][1]).toBe(10);
-    expect(b!.euler_deg[0][0]).toBeCloseTo(0.5 * 180 / Math.PI, 9);
-    expect(b!.euler_deg[2][0]).toBeCloseTo(-0.1 * 180 / Math.PI, 9);
+    expect(b!.eulerDeg[0][0]).toBeCloseTo(0.5 * 180 / Math.PI, 9);
+    expect(b!.eulerDeg[2][0]).toBeCloseTo(-0.1 * 180 / Math.PI, 9);
     expect(b!.mag[0][3]).toBe(30);
     expect(d.take()).toBeNull();
   });

@@ -40,7 +40,7 @@ describe('serial pty → pipeline → recorder', () => {
     expect(bytes).toBe(dump.length);
     expect(readFileSync(path).equals(dump)).toBe(true);
     const st = p.status().counters;
-    expect(st.crc_errors + st.resyncs + st.bad_frames + st.lost).toBe(0);
+    expect(st.crcErrors + st.resyncs + st.badFrames + st.lost).toBe(0);
     expect(sink.seqs.length).toBe(st.samples);
     for (let i = 1; i < sink.seqs.length; i++) expect(sink.seqs[i]).toBe(sink.seqs[i - 1] + 1);
   });

@@ -58,7 +58,7 @@ describe('serve --port: a device sending garbage between good frames', () => {
     const serve = await startServe(['--port', pair.a, '--filter', 'vqf']);
     const probe = await connectProbe(serve.wsUrl, serve.origin);
     await probe.waitFor(sourceIs('open'), 'source open');
-    expect((await probe.command('set_compare', { filters: ['madgwick', 'mahony', 'complementary'] })).ok).toBe(true);
+    expect((await probe.command('setCompare', { filters: ['madgwick', 'mahony', 'complementary'] })).ok).toBe(true);
 
     const parts: Buffer[] = [infoFrame()];
     const expected: Record<Counter, number> = { crc_errors: 0, resyncs: 0, bad_frames: 0 };
@@ -121,8 +121,8 @@ describe('serve --port: a device sending garbage between good frames', () => {
     const received = probe.orientations();
     const got = new Set(received.map((o) => o.seq));
     expect(good.filter((s) => !got.has(s))).toEqual([]);
-    const st = (await probe.command('get_status')).result as { counters: Record<string, number> };
-    expect({ crc_errors: st.counters.crc_errors, resyncs: st.counters.resyncs, bad_frames: st.counters.bad_frames }).toEqual(expected);
+    const st = (await probe.command('getStatus')).result as { counters: Record<string, number> };
+    expect({ crc_errors: st.counters.crcErrors, resyncs: st.counters.resyncs, bad_frames: st.counters.badFrames }).toEqual(expected);
     expect(st.counters.samples).toBe(good.length + absurd.length);
     expect(st.counters.lost).toBe(0);
     expect(st.counters.bytes).toBe(dev.bytes().length);

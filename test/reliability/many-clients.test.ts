@@ -2,9 +2,9 @@
  * 100 WebSocket clients on a bridge (own process) with a simulated 100 Hz device for 3 s: every
  * client gets its orientation messages in order and nearly all of them; server memory stays bounded.
  *
- * Lag, defined: every orientation message carries `t_host_ms`, the server time its sample left the
- * decoder; seq → t_host_ms is the same for all clients. When a message with seq s arrives at a
- * client at time a, the newest seq the server had decoded by then is N(a) = max{seq : t_host_ms ≤ a};
+ * Lag, defined: every orientation message carries `tHostMs`, the server time its sample left the
+ * decoder; seq → tHostMs is the same for all clients. When a message with seq s arrives at a
+ * client at time a, the newest seq the server had decoded by then is N(a) = max{seq : tHostMs ≤ a};
  * its lag is N(a) − s frames (0 = the client is up to date). Same machine clock on both sides.
  * Lag is a speed figure: it is printed here and measured alone by `npm run bench`. Beside the
  * rest of the suite this process is starved of CPU for hundreds of ms at a time (all 100 sockets
@@ -62,10 +62,10 @@ describe('100 clients at 100 Hz', () => {
         ws.on('message', (d) => {
           const at = Date.now();
           if (!recording) return;
-          const m = JSON.parse(String(d)) as { type: string; seq: number; t_host_ms: number };
+          const m = JSON.parse(String(d)) as { type: string; seq: number; tHostMs: number };
           if (m.type !== 'orientation') return;
           list.push({ seq: m.seq, at });
-          if (k === 0 || !hostMs.has(m.seq)) hostMs.set(m.seq, m.t_host_ms);
+          if (k === 0 || !hostMs.has(m.seq)) hostMs.set(m.seq, m.tHostMs);
         });
         return new Promise<WebSocket>((res, rej) => {
           ws.once('open', () => res(ws));
@@ -89,7 +89,7 @@ describe('100 clients at 100 Hz', () => {
     recording = false;
     const after = await mem();
 
-    // seq → t_host_ms, sorted by time (a 100 Hz seq does not wrap in 3 s).
+    // seq → tHostMs, sorted by time (a 100 Hz seq does not wrap in 3 s).
     const decoded = [...hostMs.entries()].sort((a, b) => a[1] - b[1] || a[0] - b[0]);
     const newestAt = (at: number): number => {
       let lo = 0, hi = decoded.length - 1, best = -1;
@@ -123,7 +123,7 @@ describe('100 clients at 100 Hz', () => {
     const growthMb = (after.rss - before.rss) / 2 ** 20;
     console.log(
       `${CLIENTS} clients × ${produced} samples in ${RUN_MS} ms: lag max ${maxLag} / p99 ${p99} / mean ${mean.toFixed(3)} frames, ` +
-        `fewest received ${minCount} of ${inRange} in the window, dropped ${after.counters.dropped_messages}, rss ${(before.rss / 2 ** 20).toFixed(0)} → ${(after.rss / 2 ** 20).toFixed(0)} MB`,
+        `fewest received ${minCount} of ${inRange} in the window, dropped ${after.counters.droppedMessages}, rss ${(before.rss / 2 ** 20).toFixed(0)} → ${(after.rss / 2 ** 20).toFixed(0)} MB`,
     );
     expect(produced).toBeGreaterThan(100);
     expect(inRange).toBeGreaterThan(100);

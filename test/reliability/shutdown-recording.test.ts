@@ -16,7 +16,7 @@ describe('serve: stopping while recording', () => {
       const serve = await startServe(['--port', pair.a]);
       const probe = await connectProbe(serve.wsUrl, serve.origin);
       await probe.waitFor(sourceIs('open'), 'source open');
-      const reply = await probe.command('record_start', { name: `stop-${signal}.dump` });
+      const reply = await probe.command('recordStart', { name: `stop-${signal}.dump` });
       expect(reply.ok).toBe(true);
       const path = (reply.result as { path: string }).path;
       const dev = await PtyDevice.open(pair.b);

@@ -21,7 +21,7 @@ function waitSeq(p: WsProbe, seq: number): Promise<unknown> {
 async function untilBytes(p: WsProbe, n: number): Promise<void> {
   const t0 = Date.now();
   for (;;) {
-    const st = (await p.command('get_status')).result as { counters: { bytes: number } };
+    const st = (await p.command('getStatus')).result as { counters: { bytes: number } };
     if (st.counters.bytes >= n) return;
     if (Date.now() - t0 > 5000) throw new Error(`bridge received ${st.counters.bytes} of ${n} bytes`);
     await new Promise((r) => setTimeout(r, 20));
@@ -62,12 +62,12 @@ describe('serve --port: unplug and replug', () => {
     await waitSeq(probe, 599);
     await dev.close();
     expect(seqs(probe)).toEqual(range(0, 600));
-    const st = (await probe.command('get_status')).result as { counters: Record<string, number> };
+    const st = (await probe.command('getStatus')).result as { counters: Record<string, number> };
     expect(st.counters.samples).toBe(600);
     expect(st.counters.lost).toBe(0);
     expect(st.counters.held).toBe(300);
     // The frame cut off by the unplug is dropped and counted once.
-    expect(st.counters.crc_errors + st.counters.resyncs + st.counters.bad_frames).toBe(1);
+    expect(st.counters.crcErrors + st.counters.resyncs + st.counters.badFrames).toBe(1);
     expect(serve.running).toBe(true);
   }, 20_000);
 
@@ -86,7 +86,7 @@ describe('serve --port: unplug and replug', () => {
     await dev.close();
     const after = seqs(probe).slice(before);
     expect(after).toEqual(range(0, 200));
-    const st = (await probe.command('get_status')).result as { counters: Record<string, number> };
+    const st = (await probe.command('getStatus')).result as { counters: Record<string, number> };
     expect(st.counters.resets).toBe(1);
     expect(st.counters.lost).toBe(0);
     for (const o of probe.orientations()) expect((o.q as number[]).every(Number.isFinite)).toBe(true);

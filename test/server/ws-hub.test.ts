@@ -6,7 +6,7 @@ import { WebSocket } from 'ws';
 import { startHttpServer, type HttpServerHandle } from '../../server/src/server/http-server.js';
 import { WsHub, type WsHubOptions } from '../../server/src/server/ws-hub.js';
 import { ImuError } from '../../server/src/errors.js';
-import type { Command } from '../../server/src/server/command-schema.js';
+import type { AnyCommandResult, Command, HelloMessage, ServerMessage } from '../../server/src/contract/ws-messages.js';
 
 let h: HttpServerHandle;
 let hub: WsHub;
@@ -18,13 +18,14 @@ async function setup(opts: WsHubOptions = {}): Promise<void> {
   hub = new WsHub(
     h,
     {
-      hello: () => ({ type: 'hello', protocol: 1 }),
+      // The hub passes these through as they are; their content is the pipeline's business.
+      hello: () => ({ type: 'hello', protocol: 2 }) as unknown as HelloMessage,
       command: (c) => {
         commands.push(c);
-        if (c.cmd === 'set_filter' && c.name === 'nope') throw new ImuError('IMU_ERR_UNKNOWN_FILTER', 'no such filter');
-        if (c.cmd === 'reset_filter') throw new TypeError('boom');
-        if (c.cmd === 'estimate_bias') return Promise.resolve({ bias: [0, 0, 0] });
-        return { done: c.cmd };
+        if (c.cmd === 'setFilter' && c.name === 'nope') throw new ImuError('IMU_ERR_UNKNOWN_FILTER', 'no such filter');
+        if (c.cmd === 'resetFilter') throw new TypeError('boom');
+        if (c.cmd === 'estimateBias') return Promise.resolve({ bias: [0, 0, 0] });
+        return { done: c.cmd } as unknown as AnyCommandResult;
       },
       log: (_l, m) => logs.push(m),
     },
@@ -77,12 +78,12 @@ describe('WsHub', () => {
   it('greets with hello and answers commands with replies', async () => {
     await setup();
     const c = await connect();
-    expect((await c.next((m) => m.type === 'hello')).protocol).toBe(1);
-    c.ws.send(JSON.stringify({ type: 'cmd', id: 7, cmd: 'get_status' }));
-    expect(await c.next(reply(7))).toEqual({ type: 'reply', id: 7, ok: true, result: { done: 'get_status' } });
-    c.ws.send(JSON.stringify({ type: 'cmd', id: 'b', cmd: 'estimate_bias' }));
+    expect((await c.next((m) => m.type === 'hello')).protocol).toBe(2);
+    c.ws.send(JSON.stringify({ type: 'cmd', id: 7, cmd: 'getStatus' }));
+    expect(await c.next(reply(7))).toEqual({ type: 'reply', id: 7, ok: true, result: { done: 'getStatus' } });
+    c.ws.send(JSON.stringify({ type: 'cmd', id: 'b', cmd: 'estimateBias' }));
     expect(await c.next(reply('b'))).toMatchObject({ ok: true, result: { bias: [0, 0, 0] } });
-    expect(commands[1]).toEqual({ cmd: 'estimate_bias', seconds: 2 });
+    expect(commands[1]).toEqual({ cmd: 'estimateBias', seconds: 2 });
     expect(hub.clientCount).toBe(1);
     c.ws.close();
   });
@@ -104,20 +105,20 @@ describe('WsHub', () => {
     expect(await c.next((m) => m.type === 'reply' && m.id === null)).toMatchObject({ ok: false, error: { code: 'IMU_ERR_BAD_MESSAGE' } });
     c.ws.send(JSON.stringify({ type: 'cmd', id: 2, cmd: 'rm_rf' }));
     expect(await c.next(reply(2))).toMatchObject({ ok: false, error: { code: 'IMU_ERR_UNKNOWN_COMMAND' } });
-    c.ws.send(JSON.stringify({ type: 'cmd', id: 3, cmd: 'set_filter', args: { name: 'nope' } }));
+    c.ws.send(JSON.stringify({ type: 'cmd', id: 3, cmd: 'setFilter', args: { name: 'nope' } }));
     expect(await c.next(reply(3))).toMatchObject({ ok: false, error: { code: 'IMU_ERR_UNKNOWN_FILTER' } });
-    c.ws.send(JSON.stringify({ type: 'cmd', id: 4, cmd: 'reset_filter' }));
+    c.ws.send(JSON.stringify({ type: 'cmd', id: 4, cmd: 'resetFilter' }));
     expect(await c.next(reply(4))).toMatchObject({ ok: false, error: { code: 'IMU_ERR_INTERNAL' } });
     c.ws.send(Buffer.from([1, 2, 3]), { binary: true });
     await c.next((m) => m.type === 'reply' && (m.error as { message?: string })?.message === 'binary messages are not accepted');
-    c.ws.send(JSON.stringify({ type: 'cmd', id: 5, cmd: 'get_status' }));
+    c.ws.send(JSON.stringify({ type: 'cmd', id: 5, cmd: 'getStatus' }));
     expect(await c.next(reply(5))).toMatchObject({ ok: true });
     // Oversized: the ws layer closes with 1009; the server keeps serving others.
     const closed = new Promise<number>((res) => c.ws.once('close', (code) => res(code)));
     c.ws.send('x'.repeat(5000));
     expect(await closed).toBe(1009);
     const d = await connect();
-    d.ws.send(JSON.stringify({ type: 'cmd', id: 6, cmd: 'get_status' }));
+    d.ws.send(JSON.stringify({ type: 'cmd', id: 6, cmd: 'getStatus' }));
     expect(await d.next(reply(6))).toMatchObject({ ok: true });
     d.ws.close();
   });
@@ -126,7 +127,7 @@ describe('WsHub', () => {
     // A slow refill keeps the count independent of how long 80 sends take on a loaded machine.
     await setup({ commandsPerS: 1, commandBurst: 50 });
     const c = await connect();
-    for (let i = 0; i < 80; i++) c.ws.send(JSON.stringify({ type: 'cmd', id: i, cmd: 'get_status' }));
+    for (let i = 0; i < 80; i++) c.ws.send(JSON.stringify({ type: 'cmd', id: i, cmd: 'getStatus' }));
     await c.next(reply(49));
     await c.next((m) => m.type === 'reply' && (m.error as { code?: string })?.code === 'IMU_ERR_RATE_LIMITED');
     await new Promise((r) => setTimeout(r, 100));
@@ -146,14 +147,14 @@ describe('WsHub', () => {
     const pad = 'p'.repeat(400);
     const N = 20_000;
     for (let seq = 0; seq < N; seq++) {
-      hub.broadcastDroppable({ type: 'orientation', seq, pad });
+      hub.broadcastDroppable({ type: 'orientation', seq, pad } as unknown as ServerMessage);
       if (seq % 1000 === 0) await new Promise((r) => setImmediate(r));
     }
     await fast.next((m) => m.type === 'orientation' && m.seq === N - 1);
     expect(hub.droppedMessages).toBeGreaterThan(N / 2);
     sock.resume();
     // Status ticks (2 Hz in the bridge) flush the pending newest sample once the socket drained.
-    const tick = setInterval(() => hub.broadcast({ type: 'status' }), 10);
+    const tick = setInterval(() => hub.broadcast({ type: 'status' } as unknown as ServerMessage), 10);
     await slow.next((m) => m.type === 'orientation' && m.seq === N - 1);
     clearInterval(tick);
     const got = slow.msgs.filter((m) => m.type === 'orientation').map((m) => m.seq as number);
@@ -172,7 +173,7 @@ describe('WsHub', () => {
     const closed = new Promise<void>((res) => stuck.ws.once('close', () => res()));
     const pad = 's'.repeat(4000);
     for (let i = 0; i < 2000 && hub.clientCount > 0; i++) {
-      hub.broadcast({ type: 'status', pad });
+      hub.broadcast({ type: 'status', pad } as unknown as ServerMessage);
       if (i % 50 === 0) await new Promise((r) => setTimeout(r, 1));
     }
     expect(hub.clientCount).toBe(0);

@@ -150,7 +150,7 @@ await new Promise<void>((res) => {
 });
 await pair.kill();
 const c = end.counters;
-line(`frames sent ${sent}, decoded ${c.samples}, lost (seq gaps, incl. samples skipped while unplugged) ${c.lost}, corrupt (crc ${c.crc_errors}, resyncs ${c.resyncs}, bad ${c.bad_frames}), resets ${c.resets}`);
+line(`frames sent ${sent}, decoded ${c.samples}, lost (seq gaps, incl. samples skipped while unplugged) ${c.lost}, corrupt (crc ${c.crcErrors}, resyncs ${c.resyncs}, bad ${c.badFrames}), resets ${c.resets}`);
 line(`faults: ${kills} port kills, ${garbage} garbage bytes, ${churned} client connects, 1 stuck client`);
 line(`reconnects ${end.reconnects}; reconnect times ms: ${reconnectMs.map((x) => x.toFixed(0)).join(', ') || 'none'}`);
 line(

@@ -54,7 +54,7 @@ describe('ReplaySource', () => {
     expect(endMs).toBe(2000);
     expect(times).toEqual(range(2001));
     expect(src.status().state).toBe('closed');
-    expect(src.position().position_s).toBeCloseTo(2, 6);
+    expect(src.position().positionS).toBeCloseTo(2, 6);
   });
 
   it('plays twice as fast at speed 2', async () => {
@@ -85,11 +85,11 @@ describe('ReplaySource', () => {
     const atPause = got;
     const pos = src.position();
     expect(pos.paused).toBe(true);
-    expect(pos.position_s).toBe(0.3);
-    expect(pos.duration_s).toBeCloseTo(2, 6);
+    expect(pos.positionS).toBe(0.3);
+    expect(pos.durationS).toBeCloseTo(2, 6);
     clock.advance(250);
     expect(got).toBe(atPause);
-    expect(src.position().position_s).toBe(pos.position_s);
+    expect(src.position().positionS).toBe(pos.positionS);
     src.resume();
     src.setSpeed(10);
     expect(src.position().speed).toBe(10);

@@ -1,8 +1,8 @@
 /** Clock offset between the bridge and a page on another machine, for the pose-age figure of the VR view. */
 
 /**
- * Estimates the offset between the bridge's clock (`t_host_ms`, its Date.now()) and the page's,
- * for a page on another machine (a phone): the smallest (receive time − t_host_ms) seen over the
+ * Estimates the offset between the bridge's clock (`tHostMs`, its Date.now()) and the page's,
+ * for a page on another machine (a phone): the smallest (receive time − tHostMs) seen over the
  * last two windows. That is the clock offset plus the quickest one-way transit, so ages measured
  * with it leave out that transit (a few ms on a local network). A page on the bridge's own
  * machine shares its clock and uses offset 0.

@@ -33,17 +33,17 @@ export class CompareView {
 
   /**
    * Takes the newest orientation message (cheap: stores references only).
-   * @param {any} msg
+   * @param {import('./wire.js').OrientationMessage} msg
    */
   update(msg) {
-    this.mainName = msg.filter ?? 'main';
+    this.mainName = msg.filter;
     this.quats.set(this.mainName, msg.q);
     const names = [this.mainName];
-    if (msg.compare && typeof msg.compare === 'object') {
+    if (msg.compare) {
       for (const [name, q] of Object.entries(msg.compare)) {
         if (name === this.mainName) continue;
         names.push(name);
-        this.quats.set(name, /** @type {number[]} */ (q));
+        this.quats.set(name, q);
       }
     }
     if (names.join('\n') !== this.names.join('\n')) this.names = names;

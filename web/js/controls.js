@@ -10,41 +10,19 @@ import { withPrefix } from './log-panel.js';
 
 /** @typedef {import('./ws-client.js').BridgeSocket} BridgeSocket */
 /** @typedef {import('./log-panel.js').LogPanel} LogPanel */
-/** @typedef {{ name: string, value: number | boolean, min?: number, max?: number, step?: number, unit?: string, doc?: string }} ParamSpec */
+/** @typedef {import('./wire.js').ParamSpec} ParamSpec */
+/** @typedef {import('./wire.js').FilterDescription} FilterDescription */
+/** @typedef {import('./wire.js').CommandName} CommandName */
 
 const $ = (/** @type {string} */ id) => /** @type {any} */ (document.getElementById(id));
 const R2D = 180 / Math.PI;
 
 /**
- * Normalises a filter's `params` from `hello` into a list of editable parameters. Accepts
- * `{name: number|boolean}`, `{name: {value|default, min?, max?, step?, unit?, doc?|label?}}` or an
- * array of `{name, value|default, …}`; other value types are left out (there is no input for them).
- * @param {unknown} params
- * @returns {ParamSpec[]}
- */
-export function normaliseParams(params) {
-  /** @type {ParamSpec[]} */
-  const out = [];
-  /** @param {string} name @param {any} p */
-  const add = (name, p) => {
-    if (typeof p === 'number' || typeof p === 'boolean') out.push({ name, value: p });
-    else if (p && typeof p === 'object') {
-      const value = p.value !== undefined ? p.value : p.default;
-      if (typeof value !== 'number' && typeof value !== 'boolean') return;
-      out.push({ name, value, min: p.min, max: p.max, step: p.step, unit: p.unit, doc: p.doc ?? p.label ?? p.description });
-    }
-  };
-  if (Array.isArray(params)) for (const p of params) add(p?.name, p);
-  else if (params && typeof params === 'object') for (const [k, v] of Object.entries(params)) add(k, v);
-  return out.filter((p) => typeof p.name === 'string');
-}
-
-/**
  * Formats a reply's error for a note.
- * @param {import('./ws-client.js').Reply} reply
+ * @param {{ error: import('./wire.js').ErrorInfo }} reply
  */
 function errorText(reply) {
-  return reply.error ? withPrefix(reply.error.code, reply.error.message) : 'failed';
+  return withPrefix(reply.error.code, reply.error.message);
 }
 
 export class Controls {
@@ -55,7 +33,7 @@ export class Controls {
   constructor(socket, log) {
     this.socket = socket;
     this.log = log;
-    /** @type {any[]} */
+    /** @type {FilterDescription[]} */
     this.filters = [];
     this.activeFilter = '';
     /** @type {string[]} */
@@ -67,11 +45,12 @@ export class Controls {
 
   /**
    * Runs a command from a button: busy while waiting, error to the log; resolves with the reply.
+   * @template {CommandName} K
    * @param {HTMLButtonElement | null} button
-   * @param {string} cmd
-   * @param {object} [args]
+   * @param {K} cmd
+   * @param {import('./wire.js').CommandArgs<K>} [args]
    */
-  async run(button, cmd, args = {}) {
+  async run(button, cmd, args) {
     if (button) {
       button.disabled = true;
       button.classList.add('busy');
@@ -81,26 +60,26 @@ export class Controls {
       button.disabled = false;
       button.classList.remove('busy');
     }
-    if (!reply.ok) this.log.add('error', withPrefix(cmd, reply.error?.message ?? 'failed'), reply.error?.code);
+    if (!reply.ok) this.log.add('error', withPrefix(cmd, reply.error.message), reply.error.code);
     return reply;
   }
 
   bind() {
     $('filter-select').addEventListener('change', async (/** @type {Event} */ e) => {
       const name = /** @type {HTMLSelectElement} */ (e.target).value;
-      const reply = await this.run(null, 'set_filter', { name });
+      const reply = await this.run(null, 'setFilter', { name });
       if (reply.ok) {
         this.activeFilter = name;
         this.renderParams();
       } else $('filter-select').value = this.activeFilter;
     });
-    $('btn-reset-filter').addEventListener('click', () => this.run($('btn-reset-filter'), 'reset_filter'));
+    $('btn-reset-filter').addEventListener('click', () => this.run($('btn-reset-filter'), 'resetFilter'));
 
     const sendPredict = async () => {
       const enabled = $('predict-on').checked;
-      const horizon_ms = Number($('predict-horizon').value);
-      $('predict-horizon-v').textContent = `${horizon_ms} ms`;
-      await this.run(null, 'set_predict', { enabled, horizon_ms });
+      const horizonMs = Number($('predict-horizon').value);
+      $('predict-horizon-v').textContent = `${horizonMs} ms`;
+      await this.run(null, 'setPredict', { enabled, horizonMs });
     };
     $('predict-on').addEventListener('change', sendPredict);
     $('predict-horizon').addEventListener('input', () => ($('predict-horizon-v').textContent = `${$('predict-horizon').value} ms`));
@@ -110,12 +89,10 @@ export class Controls {
       const note = $('bias-result');
       note.className = 'note';
       note.textContent = 'Hold still… estimating for 2 s';
-      const reply = await this.run($('btn-bias'), 'estimate_bias', { seconds: 2 });
+      const reply = await this.run($('btn-bias'), 'estimateBias', { seconds: 2 });
       if (reply.ok) {
-        const r = /** @type {any} */ (reply.result);
-        const b = Array.isArray(r) ? r : r?.bias;
         note.className = 'note ok';
-        note.textContent = Array.isArray(b) ? `bias ${b.map((v) => (v * R2D).toFixed(3)).join(' / ')} °/s` : 'bias re-estimated';
+        note.textContent = `bias ${reply.result.bias.map((v) => (v * R2D).toFixed(3)).join(' / ')} °/s`;
       } else {
         note.className = 'note err';
         note.textContent = errorText(reply);
@@ -125,37 +102,38 @@ export class Controls {
     $('btn-record').addEventListener('click', async () => {
       const btn = $('btn-record');
       const starting = !btn.classList.contains('active');
-      const reply = await this.run(btn, starting ? 'record_start' : 'record_stop');
-      const r = /** @type {any} */ (reply.result);
-      if (reply.ok) {
-        btn.classList.toggle('active', starting);
-        btn.textContent = starting ? '■ Stop' : '● Record';
-        const path = typeof r === 'string' ? r : r?.path;
-        this.showRecording(path, r?.bytes);
-      } else this.showRecording(null, undefined, errorText(reply));
+      const reply = starting ? await this.run(btn, 'recordStart') : await this.run(btn, 'recordStop');
+      if (!reply.ok) {
+        this.showRecording(null, undefined, errorText(reply));
+        return;
+      }
+      btn.classList.toggle('active', starting);
+      btn.textContent = starting ? '■ Stop' : '● Record';
+      const r = reply.result;
+      this.showRecording(r.path, 'bytes' in r ? /** @type {number} */ (r.bytes) : undefined);
     });
 
     $('btn-replay-pause').addEventListener('click', async () => {
       const btn = $('btn-replay-pause');
       const pausing = btn.dataset.paused !== 'true';
-      const reply = await this.run(btn, pausing ? 'replay_pause' : 'replay_resume');
+      const reply = await this.run(btn, pausing ? 'replayPause' : 'replayResume');
       if (reply.ok) this.setPaused(pausing);
     });
     $('replay-speed').addEventListener('change', async () => {
-      await this.run(null, 'replay_speed', { speed: Number($('replay-speed').value) });
+      await this.run(null, 'replaySpeed', { speed: Number($('replay-speed').value) });
     });
 
     $('btn-magcal').addEventListener('click', async () => {
       const btn = $('btn-magcal');
       const starting = !this.calibrating;
-      const reply = await this.run(btn, starting ? 'mag_cal_start' : 'mag_cal_stop');
+      const reply = starting ? await this.run(btn, 'magCalStart') : await this.run(btn, 'magCalStop');
       if (!reply.ok) {
         $('magcal-fit').className = 'note err';
         $('magcal-fit').textContent = errorText(reply);
         return;
       }
       this.setCalibrating(starting);
-      if (starting) {
+      if ('collecting' in reply.result) {
         this.coverage.reset();
         $('magcal-fit').textContent = '';
       } else this.showFit(reply.result);
@@ -193,26 +171,20 @@ export class Controls {
     $('magcal-state').textContent = on ? 'Collecting: turn the sensor through every direction.' : 'Turn the sensor through every direction while collecting.';
   }
 
-  /** @param {any} result reply of mag_cal_stop: {offset, softIron, fieldStrength, residualRms, coverage, points, stored} */
+  /** @param {import('./wire.js').MagCalResult} result reply of magCalStop */
   showFit(result) {
     const el = $('magcal-fit');
     el.className = 'note ok';
-    if (!result || typeof result !== 'object') {
-      el.textContent = 'calibration stored';
-      return;
-    }
-    const parts = [];
-    const num = (/** @type {unknown} */ v) => typeof v === 'number' && Number.isFinite(v);
-    if (Array.isArray(result.offset)) parts.push(`offset ${result.offset.map((/** @type {number} */ v) => v.toFixed(1)).join(' / ')} µT`);
-    if (num(result.fieldStrength)) parts.push(`field ${result.fieldStrength.toFixed(1)} µT`);
-    if (num(result.residualRms)) parts.push(`residual ${result.residualRms.toFixed(2)} µT rms`);
-    if (num(result.coverage)) {
-      parts.push(`coverage ${Math.round(result.coverage * 100)} %`);
-      $('magcal-coverage-v').textContent = `${Math.round(result.coverage * 100)} %`;
-    }
-    if (num(result.points)) parts.push(`${result.points} points`);
-    if (result.stored === false) parts.push('not stored (no device serial)');
-    el.textContent = parts.length ? parts.join(' · ') : 'calibration stored';
+    const parts = [
+      `offset ${result.offset.map((v) => v.toFixed(1)).join(' / ')} µT`,
+      `field ${result.fieldStrength.toFixed(1)} µT`,
+      `residual ${result.residualRms.toFixed(2)} µT rms`,
+      `coverage ${Math.round(result.coverage * 100)} %`,
+      `${result.points} points`,
+    ];
+    $('magcal-coverage-v').textContent = `${Math.round(result.coverage * 100)} %`;
+    if (!result.stored) parts.push('not stored (no device serial)');
+    el.textContent = parts.join(' · ');
   }
 
   /**
@@ -235,17 +207,18 @@ export class Controls {
     el.title = path ? `${path}${size}` : '';
   }
 
-  /** @param {any} hello the `hello` message */
+  /** @param {import('./wire.js').HelloMessage} hello */
   setHello(hello) {
-    this.filters = Array.isArray(hello.filters) ? hello.filters : [];
-    this.activeFilter = hello.filter ?? '';
-    this.compare = Array.isArray(hello.compare) ? [...hello.compare] : [];
+    this.filters = hello.filters;
+    this.activeFilter = hello.filter;
+    this.compare = [...hello.compare];
     const sel = $('filter-select');
     sel.replaceChildren(
       ...this.filters.map((f) => {
         const o = document.createElement('option');
         o.value = f.name;
-        o.textContent = `${f.label ?? f.name}${f.usesMag ? '' : ' (6D)'}`;
+        o.textContent = `${f.label}${f.usesMag ? '' : ' (6D)'}`;
+        o.title = f.description;
         return o;
       }),
     );
@@ -254,10 +227,10 @@ export class Controls {
     this.renderCompareChecks();
   }
 
-  /** @param {Record<string, unknown>} [current] current values from status.filter.params */
+  /** @param {import('./wire.js').ParamValues} [current] current values from status.filter.params */
   renderParams(current) {
     const f = this.filters.find((x) => x.name === this.activeFilter);
-    const specs = normaliseParams(f?.params);
+    const specs = Object.entries(f?.params ?? {});
     const host = $('filter-params');
     host.replaceChildren();
     if (specs.length === 0) return;
@@ -269,28 +242,28 @@ export class Controls {
     grid.className = 'params';
     details.append(summary, grid);
     host.append(details);
-    for (const p of specs) {
+    for (const [name, p] of specs) {
       const label = document.createElement('label');
-      label.textContent = p.unit ? `${p.name} (${p.unit})` : p.name;
-      label.title = p.doc ?? p.name;
+      label.textContent = p.type === 'number' && p.unit ? `${p.label} (${p.unit})` : p.label;
+      label.title = `${name}: ${p.doc}`;
       const input = document.createElement('input');
-      input.name = p.name;
-      input.id = `param-${p.name}`;
+      input.name = name;
+      input.id = `param-${name}`;
       label.htmlFor = input.id;
-      const v = current && typeof current[p.name] === typeof p.value ? current[p.name] : p.value;
-      if (typeof p.value === 'boolean') {
+      const v = current && Object.hasOwn(current, name) && typeof current[name] === p.type ? current[name] : p.value;
+      if (p.type === 'boolean') {
         input.type = 'checkbox';
         input.checked = v === true;
       } else {
         input.type = 'number';
         input.value = String(v);
-        if (p.min !== undefined) input.min = String(p.min);
-        if (p.max !== undefined) input.max = String(p.max);
-        input.step = p.step !== undefined ? String(p.step) : 'any';
+        input.min = String(p.min);
+        input.max = String(p.max);
+        input.step = 'any';
       }
       input.addEventListener('change', async () => {
         const value = input.type === 'checkbox' ? input.checked : Number(input.value);
-        const reply = await this.run(null, 'set_params', { params: { [p.name]: value } });
+        const reply = await this.run(null, 'setParams', { params: { [name]: value } });
         input.classList.toggle('err', !reply.ok);
         input.title = reply.ok ? '' : errorText(reply);
       });
@@ -309,12 +282,12 @@ export class Controls {
       box.checked = this.compare.includes(f.name);
       box.addEventListener('change', async () => {
         const next = [...host.querySelectorAll('input:checked')].map((b) => /** @type {HTMLInputElement} */ (b).value);
-        const reply = await this.run(null, 'set_compare', { filters: next });
+        const reply = await this.run(null, 'setCompare', { filters: next });
         if (reply.ok) this.compare = next;
         else box.checked = !box.checked;
         this.limitCompare();
       });
-      label.append(box, f.label ?? f.name);
+      label.append(box, f.label);
       host.append(label);
     }
     this.limitCompare();
@@ -327,55 +300,49 @@ export class Controls {
     for (const b of boxes) b.disabled = full && !b.checked;
   }
 
-  /** @param {any} st a `status` message */
+  /** @param {import('./wire.js').StatusMessage} st */
   setStatus(st) {
-    if (st.filter?.name && st.filter.name !== this.activeFilter) {
+    if (st.filter.name !== this.activeFilter) {
       this.activeFilter = st.filter.name;
       $('filter-select').value = this.activeFilter;
       this.renderParams(st.filter.params);
     }
     const pr = st.predict;
-    if (pr && document.activeElement !== $('predict-horizon')) {
-      $('predict-on').checked = !!pr.enabled;
-      if (typeof pr.horizon_ms === 'number') {
-        $('predict-horizon').value = String(pr.horizon_ms);
-        $('predict-horizon-v').textContent = `${pr.horizon_ms} ms`;
-      }
+    if (document.activeElement !== $('predict-horizon')) {
+      $('predict-on').checked = pr.enabled;
+      $('predict-horizon').value = String(pr.horizonMs);
+      $('predict-horizon-v').textContent = `${pr.horizonMs} ms`;
     }
     const rec = st.recording;
-    if (rec) {
-      const btn = $('btn-record');
-      btn.classList.toggle('active', !!rec.active);
-      btn.textContent = rec.active ? '■ Stop' : '● Record';
-      if (rec.active) this.showRecording(rec.path, rec.bytes ?? 0);
-    }
+    const btn = $('btn-record');
+    btn.classList.toggle('active', rec.active);
+    btn.textContent = rec.active ? '■ Stop' : '● Record';
+    if (rec.active) this.showRecording(rec.path, rec.bytes);
     const rp = st.replay;
     $('panel-replay').hidden = !rp;
     if (rp) {
-      this.setPaused(!!rp.paused);
-      if (document.activeElement !== $('replay-speed') && typeof rp.speed === 'number') this.showSpeed(rp.speed);
-      const frac = rp.duration_s > 0 ? Math.min(1, rp.position_s / rp.duration_s) : 0;
+      this.setPaused(rp.paused);
+      if (document.activeElement !== $('replay-speed')) this.showSpeed(rp.speed);
+      const frac = rp.durationS > 0 ? Math.min(1, rp.positionS / rp.durationS) : 0;
       $('replay-bar').style.width = `${(frac * 100).toFixed(1)}%`;
-      $('replay-pos').textContent = `${(rp.position_s ?? 0).toFixed(1)} s of ${(rp.duration_s ?? 0).toFixed(1)} s${rp.paused ? ' · paused' : ''}`;
+      $('replay-pos').textContent = `${rp.positionS.toFixed(1)} s of ${rp.durationS.toFixed(1)} s${rp.paused ? ' · paused' : ''}`;
     }
     const cal = st.calibration;
-    if (cal && typeof cal === 'object') {
-      // magCalPoints is a number while a magnetometer calibration collects, else null.
-      const collecting = typeof cal.magCalPoints === 'number';
-      if (collecting !== this.calibrating) this.setCalibrating(collecting);
-      if (collecting) $('magcal-state').textContent = `Collecting (${cal.magCalPoints} points): turn the sensor through every direction.`;
-      // The bias in use, unless an estimate is running or its error is on show.
-      const note = $('bias-result');
-      if (!$('btn-bias').disabled && note.className !== 'note err') {
-        if (cal.startupBias === 'collecting') note.textContent = 'measuring the start-up bias: hold still…';
-        else if (Array.isArray(cal.gyroBias)) note.textContent = `bias ${cal.gyroBias.map((/** @type {number} */ v) => (v * R2D).toFixed(3)).join(' / ')} °/s`;
-      }
+    // magCalPoints is a number while a magnetometer calibration collects, else null.
+    const collecting = cal.magCalPoints !== null;
+    if (collecting !== this.calibrating) this.setCalibrating(collecting);
+    if (collecting) $('magcal-state').textContent = `Collecting (${cal.magCalPoints} points): turn the sensor through every direction.`;
+    // The bias in use, unless an estimate is running or its error is on show.
+    const note = $('bias-result');
+    if (!$('btn-bias').disabled && note.className !== 'note err') {
+      if (cal.startupBias === 'collecting') note.textContent = 'measuring the start-up bias: hold still…';
+      else note.textContent = `bias ${cal.gyroBias.map((v) => (v * R2D).toFixed(3)).join(' / ')} °/s`;
     }
   }
 
-  /** @param {any} msg a `plot` message: while calibrating, its mag points fill the coverage map */
+  /** @param {import('./wire.js').PlotMessage} msg while calibrating, its mag points fill the coverage map */
   notePlot(msg) {
-    if (!this.calibrating || !Array.isArray(msg.mag)) return;
+    if (!this.calibrating) return;
     this.coverage.add(msg.mag);
     const c = this.coverage.fraction();
     $('magcal-coverage-v').textContent = `${Math.round(c * 100)} %`;

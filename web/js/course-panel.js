@@ -1,7 +1,7 @@
 /**
  * The course board panel (docs/course.md): shown only while the device speaks the course text
  * stream. It names the firmware and what it can and cannot do, shows the board's mode, read rate,
- * bias/variance and pose lines from `status.course`, and sends `course_key` for the mode buttons
+ * bias/variance and pose lines from `status.course`, and sends `courseKey` for the mode buttons
  * (base-station A/B/C on the pose-tracking firmware), reset (`r`) and bias (`b`).
  */
 import { withPrefix } from './log-panel.js';
@@ -40,13 +40,13 @@ export class CoursePanel {
 
   /**
    * @param {HTMLButtonElement} button
-   * @param {string} key
+   * @param {import('./wire.js').CourseKey} key
    */
   async send(button, key) {
     button.disabled = true;
-    const reply = await this.socket.send('course_key', { key });
+    const reply = await this.socket.send('courseKey', { key });
     button.disabled = false;
-    if (!reply.ok) this.log.add('error', withPrefix('course_key', reply.error?.message ?? 'failed'), reply.error?.code);
+    if (!reply.ok) this.log.add('error', withPrefix('courseKey', reply.error.message), reply.error.code);
   }
 
   /** @param {string} kind 'stream' | 'base-station' */
@@ -62,32 +62,32 @@ export class CoursePanel {
       b.textContent = kind === 'base-station' ? `base ${name}` : `${digit} ${name}`;
       b.dataset.digit = String(digit);
       b.title = kind === 'base-station' ? `send '${digit}': base-station mode ${name}` : `send '${digit}': stream mode ${name}`;
-      b.addEventListener('click', () => this.send(b, String(digit)));
+      b.addEventListener('click', () => this.send(b, /** @type {import('./wire.js').CourseKey} */ (String(digit))));
       host.append(b);
     });
   }
 
-  /** @param {any} st a `status` message */
+  /** @param {import('./wire.js').StatusMessage} st */
   setStatus(st) {
     const c = st.course;
     $('panel-course').hidden = !c;
     if (!c) return;
-    $('course-firmware').textContent = FIRMWARE_NAMES[c.firmware] ?? String(c.firmware);
-    $('course-about').textContent = c.about ?? '';
+    $('course-firmware').textContent = FIRMWARE_NAMES[c.firmware];
+    $('course-about').textContent = c.about;
     const pose = c.firmware === 'pose-tracking';
     this.drawButtons(pose ? 'base-station' : 'stream');
-    const active = pose ? c.base_station_mode : c.mode;
+    const active = pose ? c.baseStationMode : c.mode;
     for (const b of /** @type {HTMLButtonElement[]} */ ([...$('course-modes').children])) b.classList.toggle('active', Number(b.dataset.digit) === active);
     const mode = pose
-      ? `base station ${BASE_STATION_MODES[c.base_station_mode] ?? '—'}`
-      : `mode ${c.mode ?? '—'} ${c.mode_name ?? ''}${c.auto_selects > 0 ? ` (selected by the bridge: the board booted in INFO)` : ''}`;
+      ? `base station ${c.baseStationMode === null ? '—' : BASE_STATION_MODES[c.baseStationMode]}`
+      : `mode ${c.mode ?? '—'} ${c.modeName ?? ''}${c.autoSelects > 0 ? ` (selected by the bridge: the board booted in INFO)` : ''}`;
     $('course-mode').textContent = mode;
     $('course-info').textContent = pose
       ? ''
-      : `INFO lines: reads/s ${c.reads_per_sec ?? '—'} · gyro bias ${triple(c.gyr_bias, 3)} °/s (var ${triple(c.gyr_var, 4)}) · accel mean ${triple(c.acc_bias, 2)} m/s² (var ${triple(c.acc_var, 3)})`;
+      : `INFO lines: reads/s ${c.readsPerSec ?? '—'} · gyro bias ${triple(c.gyrBias, 3)} °/s (var ${triple(c.gyrVar, 4)}) · accel mean ${triple(c.accBias, 2)} m/s² (var ${triple(c.accVar, 3)})`;
     const lines = Object.entries(c.pose ?? {}).map(([k, v]) => `${k} ${Array.isArray(v) ? v.join(' ') : ''}`);
     $('course-pose').textContent = lines.join(' · ');
     $('course-pose').hidden = lines.length === 0;
-    $('course-message').textContent = c.last_message ?? '';
+    $('course-message').textContent = c.lastMessage ?? '';
   }
 }

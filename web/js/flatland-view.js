@@ -8,12 +8,17 @@
  */
 import { StripChart, breakWraps } from './plots.js';
 
+/** @typedef {import('./wire.js').OrientationMessage} OrientationMessage */
+/** @typedef {import('./wire.js').PlotMessage} PlotMessage */
+/** @typedef {import('./wire.js').FlatAngles} FlatAngles */
+
+/** @type {Array<{ key: keyof FlatAngles, label: string, stroke: string, width: number }>} */
 const SERIES = [
-  { key: 'comp_deg', label: 'complementary', stroke: '#ffffff', width: 2.5 },
-  { key: 'gyr_deg', label: 'gyro only', stroke: '#f5b642', width: 1.5 },
-  { key: 'acc_deg', label: 'accel only', stroke: '#4fd6c8', width: 1.5 },
+  { key: 'compDeg', label: 'complementary', stroke: '#ffffff', width: 2.5 },
+  { key: 'gyrDeg', label: 'gyro only', stroke: '#f5b642', width: 1.5 },
+  { key: 'accDeg', label: 'accel only', stroke: '#4fd6c8', width: 1.5 },
 ];
-const ACC = SERIES.findIndex((s) => s.key === 'acc_deg');
+const ACC = SERIES.findIndex((s) => s.key === 'accDeg');
 /** Chart resolution: at most one point per this much device time, s. */
 const MIN_DT_S = 0.01;
 const U32 = 2 ** 32;
@@ -54,7 +59,7 @@ export class FlatlandView {
     /** Board lying flat (gravity along z): the accelerometer angle is undefined. */
     this.flat = false;
     this.chart = new StripChart(plotHost, 'Flatland roll  °', SERIES, { range: [-180, 180] });
-    /** @type {{gyr_deg: number, acc_deg: number, comp_deg: number} | null} */
+    /** @type {FlatAngles | null} */
     this.latest = null;
     /** @type {number[]} */
     this.pt = [];
@@ -75,16 +80,16 @@ export class FlatlandView {
     });
   }
 
-  /** @param {any} msg an `orientation` message */
+  /** @param {OrientationMessage} msg */
   update(msg) {
     const f = msg.flat;
-    if (!f || typeof f.comp_deg !== 'number') return;
+    if (!f || typeof f.compDeg !== 'number') return;
     this.latest = f;
-    if (typeof msg.t_us !== 'number') return;
+    if (typeof msg.tUs !== 'number') return;
     // Device time is u32 µs; unwrap so the chart's time keeps increasing across the wrap.
-    if (this.lastTus >= 0 && msg.t_us < this.lastTus - U32 / 2) this.wraps++;
-    this.lastTus = msg.t_us;
-    const t = (msg.t_us + this.wraps * U32) / 1e6;
+    if (this.lastTus >= 0 && msg.tUs < this.lastTus - U32 / 2) this.wraps++;
+    this.lastTus = msg.tUs;
+    const t = (msg.tUs + this.wraps * U32) / 1e6;
     if (t < this.lastT) this.lastT = -Infinity; // restart: the chart clears itself
     if (t - this.lastT < MIN_DT_S) return;
     this.lastT = t;
@@ -95,14 +100,12 @@ export class FlatlandView {
   /**
    * Judges flat/upright from a `plot` batch's newest acc sample, moves buffered points to the
    * chart (the accelerometer angle as a gap while flat) and redraws it (10 Hz).
-   * @param {any} plot a `plot` message
+   * @param {PlotMessage} plot
    */
   flush(plot) {
-    const acc = plot?.acc;
-    const n = Array.isArray(acc) && Array.isArray(acc[0]) ? acc[0].length : 0;
-    if (n > 0 && [0, 1, 2].every((k) => typeof acc[k]?.[n - 1] === 'number')) {
-      this.flat = isBoardFlat(acc[0][n - 1], acc[1][n - 1], acc[2][n - 1], this.flat);
-    }
+    const acc = plot.acc;
+    const n = acc[0].length;
+    if (n > 0) this.flat = isBoardFlat(acc[0][n - 1], acc[1][n - 1], acc[2][n - 1], this.flat);
     if (this.flatState.hidden === this.flat) this.flatState.hidden = !this.flat;
     if (this.pt.length) {
       if (this.flat) this.pc[ACC].fill(null);
@@ -168,7 +171,7 @@ export class FlatlandView {
       }
       ctx.fillStyle = '#ffffff';
       ctx.font = '600 20px ui-monospace, monospace';
-      ctx.fillText(`${this.latest.comp_deg.toFixed(1)}°`, 0, r * 0.45);
+      ctx.fillText(`${this.latest.compDeg.toFixed(1)}°`, 0, r * 0.45);
       if (this.flat) {
         ctx.fillStyle = '#f5b642';
         ctx.font = '12px system-ui, sans-serif';

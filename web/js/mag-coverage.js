@@ -3,7 +3,7 @@
  * directions (seen from the centre of the samples' bounding box, a hard-iron guess) is cut into
  * LON_BINS × LAT_BINS equal-area cells; coverage is the fraction of cells with a sample. Shown as
  * a map, so the user sees which way still needs turning. The server's own coverage (54 bins, after
- * the fit) comes with the `mag_cal_stop` reply.
+ * the fit) comes with the `magCalStop` reply.
  */
 
 const LON_BINS = 8;

@@ -48,8 +48,11 @@ const TEXT_PERIOD_MS = 100;
 
 /** 'head' | 'compare' | 'flatland' | 'vr' */
 let view = 'head';
+/** @typedef {import('./wire.js').ServerMessage} ServerMessage */
+/** @typedef {import('./wire.js').OrientationMessage} OrientationMessage */
+
 /** Newest orientation message and whether it has been drawn. */
-/** @type {any} */ let latest = null;
+/** @type {OrientationMessage | null} */ let latest = null;
 let latestDrawn = true;
 /** Recenter offset, [x, y, z, w] about world Up. */
 let yawOffset = [0, 0, 0, 1];
@@ -60,14 +63,14 @@ const qScratch = [0, 0, 0, 1];
 
 /** Test hook (test/web/*.test.ts reads it; cheap to keep). */
 const hook = {
-  /** @type {any} */ lastMessage: null,
-  /** @type {any} */ lastPlot: null,
-  /** @type {any} */ hello: null,
-  /** @type {any} */ status: null,
+  /** @type {OrientationMessage | null} */ lastMessage: null,
+  /** @type {import('./wire.js').PlotMessage | null} */ lastPlot: null,
+  /** @type {import('./wire.js').HelloMessage | null} */ hello: null,
+  /** @type {import('./wire.js').StatusMessage | null} */ status: null,
   /** [x, y, z, w] last set on the head. */
   appliedQuaternion: /** @type {number[] | null} */ (null),
   /** The orientation message whose q is on the head now. */
-  /** @type {any} */ appliedMessage: null,
+  /** @type {OrientationMessage | null} */ appliedMessage: null,
   /**
    * World directions (three.js) of the head's nose, left ear and top, read back from the scene
    * graph, so tests check what three.js actually draws.
@@ -103,7 +106,7 @@ const hook = {
   connected: false,
   opens: 0,
   view,
-  /** @type {any[]} */ replies: [],
+  /** @type {import('./wire.js').ReplyMessage[]} */ replies: [],
   /** The VR tab (its VrView once built). */
   get vr() {
     return vrTab;
@@ -248,12 +251,11 @@ function onState(state, info) {
   }
 }
 
-/** @param {any} msg */
+/** @param {ServerMessage} msg */
 function onMessage(msg) {
   hook.messages++;
   switch (msg.type) {
     case 'orientation':
-      if (!Array.isArray(msg.q) || msg.q.length !== 4) return;
       latest = msg;
       latestDrawn = false;
       hook.lastMessage = msg;
@@ -279,29 +281,32 @@ function onMessage(msg) {
     case 'hello':
       hook.hello = msg;
       controls.setHello(msg);
-      log.add('info', `connected to ${typeof msg.server === 'string' ? msg.server : (msg.server?.name ?? 'bridge')} ${msg.server?.version ?? ''} · source ${msg.source?.kind ?? '?'} ${msg.source?.name ?? ''}`);
+      log.add('info', `connected to ${msg.server.name} ${msg.server.version} · source ${msg.source.kind} ${msg.source.name}`);
       break;
     case 'reply':
       hook.replies.push(msg);
       if (hook.replies.length > 50) hook.replies.shift();
       break;
     case 'log':
-      log.add(msg.level === 'error' || msg.level === 'warn' ? msg.level : 'info', String(msg.message ?? ''), msg.code);
+      log.add(msg.level, msg.message, msg.code);
       break;
     default:
       break;
   }
 }
 
-/** Sets the head (and the prediction ghost) from the newest message. */
-function applyOrientation() {
+/**
+ * Sets the head (and the prediction ghost) from the newest message.
+ * @param {OrientationMessage} latest
+ */
+function applyOrientation(latest) {
   enuQuatToThree(latest.q, qScratch);
   const q = multiplyXyzw(yawOffset, qScratch);
   head.quaternion.set(q[0], q[1], q[2], q[3]);
   hook.appliedQuaternion = q;
   hook.appliedMessage = latest;
-  if (Array.isArray(latest.q_pred) && latest.q_pred.length === 4) {
-    const p = multiplyXyzw(yawOffset, enuQuatToThree(latest.q_pred));
+  if (latest.qPred) {
+    const p = multiplyXyzw(yawOffset, enuQuatToThree(latest.qPred));
     ghost.quaternion.set(p[0], p[1], p[2], p[3]);
     ghost.visible = true;
   } else ghost.visible = false;
@@ -312,7 +317,7 @@ function animate() {
   const now = performance.now();
   const textDue = now - lastTextMs >= TEXT_PERIOD_MS;
   if (latest && !latestDrawn) {
-    applyOrientation();
+    applyOrientation(latest);
     latestDrawn = true;
     const overlay = /** @type {HTMLElement} */ (document.getElementById('overlay-msg'));
     if (!overlay.hidden && hook.connected) overlay.hidden = true;

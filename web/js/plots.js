@@ -92,7 +92,7 @@ export class StripChart {
   /**
    * Appends points. A time going backwards (replay restarted, device reset) clears the history.
    * @param {ArrayLike<number>} t times, s
-   * @param {ArrayLike<number>[]} cols one array per series, same length as t
+   * @param {ArrayLike<number | null>[]} cols one array per series, same length as t (null: a gap)
    */
   append(t, cols) {
     if (t.length === 0) return;
@@ -162,13 +162,12 @@ export class SensorPlots {
     ], { range: [-180, 180] });
   }
 
-  /** @param {any} msg a `plot` message */
+  /** @param {import('./wire.js').PlotMessage} msg */
   push(msg) {
-    if (!Array.isArray(msg.t)) return;
-    this.gyr.append(msg.t, msg.gyr ?? []);
-    this.acc.append(msg.t, msg.acc ?? []);
-    this.mag.append(msg.t, msg.mag ?? []);
-    this.euler.append(msg.t, msg.euler_deg ?? []);
+    this.gyr.append(msg.t, msg.gyr);
+    this.acc.append(msg.t, msg.acc);
+    this.mag.append(msg.t, msg.mag);
+    this.euler.append(msg.t, msg.eulerDeg);
     breakWraps(this.euler);
     for (const c of [this.gyr, this.acc, this.mag, this.euler]) c.redraw();
   }

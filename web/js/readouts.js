@@ -21,17 +21,17 @@ export class Readouts {
     this.flagKey = '';
   }
 
-  /** @param {any} msg an `orientation` message */
+  /** @param {import('./wire.js').OrientationMessage} msg */
   update(msg) {
     const q = msg.q;
     const e = eulerZyxDeg(q);
     this.yaw.textContent = `${signed(e.yaw, 1)}°`;
     this.pitch.textContent = `${signed(e.pitch, 1)}°`;
     this.roll.textContent = `${signed(e.roll, 1)}°`;
-    this.quat.textContent = q.map((/** @type {number} */ c) => signed(c, 4)).join(' ');
-    const pred = typeof msg.predict_ms === 'number' && msg.q_pred ? ` · predicting ${msg.predict_ms} ms` : '';
-    this.filter.textContent = `${msg.filter ?? '—'}${pred}`;
-    const f = msg.flags ?? {};
+    this.quat.textContent = q.map((c) => signed(c, 4)).join(' ');
+    const pred = msg.predictMs !== undefined && msg.qPred ? ` · predicting ${msg.predictMs} ms` : '';
+    this.filter.textContent = `${msg.filter}${pred}`;
+    const f = msg.flags;
     const key = `${!!f.rest}${!!f.magDisturbed}`;
     if (key !== this.flagKey) {
       this.flagKey = key;

@@ -1,5 +1,8 @@
 /** The status bar: source, connection, rate, lost/corrupt frames, latency, recording. */
 
+/** @typedef {import('./wire.js').StatusMessage} StatusMessage */
+
+/** @type {Record<StatusMessage['source']['kind'], string>} */
 const SOURCE_LABEL = { serial: 'device', replay: 'replay', simulate: 'simulated' };
 /** Smoothing of the latency readout (per message; ~0.5 s at 200 Hz). */
 const LATENCY_EMA = 0.02;
@@ -59,11 +62,10 @@ export class StatusBar {
 
   /**
    * Latency of one orientation message: server decode time to now (same machine clock).
-   * @param {{ t_host_ms?: number }} msg
+   * @param {import('./wire.js').OrientationMessage} msg
    */
   noteOrientation(msg) {
-    if (typeof msg.t_host_ms !== 'number') return;
-    const l = Date.now() - msg.t_host_ms;
+    const l = Date.now() - msg.tHostMs;
     this.latencyMs = Number.isFinite(this.latencyMs) ? this.latencyMs + LATENCY_EMA * (l - this.latencyMs) : l;
   }
 
@@ -74,22 +76,22 @@ export class StatusBar {
     set(this.latency, `${ms.toFixed(ms < 10 ? 1 : 0)} ms`, ms > 50 ? 'warn' : '');
   }
 
-  /** @param {any} st a `status` message */
+  /** @param {StatusMessage} st */
   update(st) {
-    const src = st.source ?? {};
-    const kind = SOURCE_LABEL[src.kind] ?? src.kind ?? '?';
+    const src = st.source;
+    const kind = SOURCE_LABEL[src.kind];
     const srcTone = src.state === 'open' ? '' : src.state === 'error' ? 'err' : 'warn';
-    const srcState = src.state && src.state !== 'open' ? ` · ${src.state}` : '';
+    const srcState = src.state !== 'open' ? ` · ${src.state}` : '';
     set(this.source, `${kind}${src.name ? ' ' + src.name : ''}${srcState}`, srcTone);
     this.source.el.title = src.error ? `${src.error.code}: ${src.error.message}` : 'Where the samples come from';
-    set(this.rate, typeof st.rate_hz === 'number' ? `${st.rate_hz.toFixed(0)} Hz` : '—');
-    const c = st.counters ?? {};
-    set(this.lost, String(c.lost ?? 0), c.lost > 0 ? 'warn' : '');
-    const corrupt = (c.crc_errors ?? 0) + (c.bad_frames ?? 0);
+    set(this.rate, `${st.rateHz.toFixed(0)} Hz`);
+    const c = st.counters;
+    set(this.lost, String(c.lost), c.lost > 0 ? 'warn' : '');
+    const corrupt = c.crcErrors + c.badFrames;
     set(this.corrupt, String(corrupt), corrupt > 0 ? 'warn' : '');
     const r = st.recording;
-    if (r && r.error) set(this.rec, `recording error: ${r.error.message ?? r.error.code}`, 'err');
-    else if (r && r.active) set(this.rec, `REC ${formatBytes(r.bytes ?? 0)}`, 'rec');
+    if (r.error) set(this.rec, `recording error: ${r.error.message}`, 'err');
+    else if (r.active) set(this.rec, `REC ${formatBytes(r.bytes)}`, 'rec');
     else set(this.rec, 'not recording');
   }
 }

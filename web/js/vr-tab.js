@@ -51,7 +51,7 @@ export class VrTab {
 
   /**
    * Stores the newest orientation message (cheap; drawing happens in render()).
-   * @param {any} msg
+   * @param {import('./wire.js').OrientationMessage} msg
    */
   setMessage(msg) {
     this.view?.setMessage(msg, performance.timeOrigin + performance.now());

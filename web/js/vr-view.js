@@ -14,7 +14,7 @@ import { LensDistortionPass } from './lens-distortion-pass.js';
 import { EYE_HEIGHT_M, createVrScene } from './vr-scene.js';
 
 /** The modes, in the order the mode key cycles through them. */
-export const VR_MODES = Object.freeze(['mono', 'stereo', 'lens']);
+export const VR_MODES = /** @type {readonly ['mono', 'stereo', 'lens']} */ (Object.freeze(['mono', 'stereo', 'lens']));
 
 /**
  * View settings besides the viewer optics.
@@ -24,7 +24,7 @@ export const VR_MODES = Object.freeze(['mono', 'stereo', 'lens']);
 /** Defaults: prediction on, 20 ms ahead (a typical display pipeline's latency). */
 export const DEFAULT_VR_SETTINGS = Object.freeze({ mode: /** @type {'mono'} */ ('mono'), predict: true, horizonMs: 20, monoFovDeg: 70 });
 
-/** Prediction horizon range, ms (as the bridge's own set_predict). */
+/** Prediction horizon range, ms (as the bridge's own setPredict). */
 export const HORIZON_RANGE_MS = Object.freeze({ min: 0, max: 100, step: 5 });
 
 /** Near and far clip planes, m. */
@@ -88,13 +88,12 @@ export class VrView {
 
   /**
    * Stores the newest orientation message (no drawing here).
-   * @param {any} msg an `orientation` message
+   * @param {import('./wire.js').OrientationMessage} msg
    * @param {number} receivedMs page time of arrival, epoch ms
    */
   setMessage(msg, receivedMs) {
-    if (!Array.isArray(msg.q) || msg.q.length !== 4) return;
     this.latest = msg;
-    this.clock.note(receivedMs, msg.t_host_ms);
+    this.clock.note(receivedMs, msg.tHostMs);
   }
 
   /**
@@ -181,7 +180,7 @@ export class VrView {
       this.rig.quaternion.set(q[0], q[1], q[2], q[3]);
       this.appliedQuaternion = q;
       this.appliedMessage = msg;
-      this.figures.poseAgeMs = nowEpochMs - this.clock.offsetMs - msg.t_host_ms;
+      this.figures.poseAgeMs = nowEpochMs - this.clock.offsetMs - msg.tHostMs;
     }
     this.figures.horizonMs = horizonMs;
     this.scene.updateMatrixWorld();

@@ -10,12 +10,19 @@ const MAX_BACKOFF_MS = 4000;
 const REPLY_TIMEOUT_MS = 15000;
 
 /** @typedef {'connecting' | 'open' | 'closed'} ConnectionState */
-/** @typedef {{ ok: boolean, result?: unknown, error?: { code: string, message: string } }} Reply */
+/** @typedef {import('./wire.js').CommandName} CommandName */
+/** @typedef {import('./wire.js').ServerMessage} ServerMessage */
+/**
+ * The reply to command K as the page sees it: the server's reply with K's result type, or a local
+ * failure (not connected, no reply in time) in the same shape.
+ * @template {CommandName} K
+ * @typedef {{ ok: true, result: import('./wire.js').CommandResult<K> } | { ok: false, error: import('./wire.js').ErrorInfo }} Reply
+ */
 
 export class BridgeSocket {
   /**
    * @param {string} url ws:// URL of the bridge
-   * @param {{ onMessage: (msg: any) => void, onState: (state: ConnectionState, info: { attempt: number, delayMs?: number }) => void }} handlers
+   * @param {{ onMessage: (msg: ServerMessage) => void, onState: (state: ConnectionState, info: { attempt: number, delayMs?: number }) => void }} handlers
    */
   constructor(url, handlers) {
     this.url = url;
@@ -24,7 +31,7 @@ export class BridgeSocket {
     this.ws = null;
     this.attempt = 0;
     this.nextId = 1;
-    /** @type {Map<string | number, { resolve: (r: Reply) => void, timer: number }>} */
+    /** @type {Map<string | number, { resolve: (r: any) => void, timer: number }>} */
     this.pending = new Map();
     this.reconnectTimer = 0;
     /** Number of successful opens (the first one included). */
@@ -73,11 +80,12 @@ export class BridgeSocket {
   /**
    * Sends `{type:'cmd', id, cmd, args}`; resolves with the server's reply (never rejects: a
    * local failure is a reply with `ok: false` too, so callers handle one shape).
-   * @param {string} cmd command name
-   * @param {object} [args] command arguments
-   * @returns {Promise<Reply>}
+   * @template {CommandName} K
+   * @param {K} cmd command name
+   * @param {import('./wire.js').CommandArgs<K>} [args] command arguments
+   * @returns {Promise<Reply<K>>}
    */
-  send(cmd, args = {}) {
+  send(cmd, args) {
     const ws = this.ws;
     if (ws === null || ws.readyState !== WebSocket.OPEN) {
       return Promise.resolve({ ok: false, error: { code: 'IMU_ERR_DISCONNECTED', message: 'not connected to the bridge' } });
@@ -89,7 +97,7 @@ export class BridgeSocket {
         resolve({ ok: false, error: { code: 'IMU_ERR_TIMEOUT', message: `no reply to ${cmd} within ${REPLY_TIMEOUT_MS / 1000} s` } });
       }, REPLY_TIMEOUT_MS);
       this.pending.set(id, { resolve, timer });
-      ws.send(JSON.stringify({ type: 'cmd', id, cmd, args }));
+      ws.send(JSON.stringify({ type: 'cmd', id, cmd, args: args ?? {} }));
     });
   }
 

@@ -84,7 +84,7 @@ export class Tracker extends EventEmitter<TrackerEvents> {
         if (this.listenerCount('log') > 0) this.emit('log', code === undefined ? { level, message } : { level, message, code });
       },
     });
-    if ((options.predictMs ?? 0) > 0) this.pipeline.command({ cmd: 'set_predict', enabled: true, horizon_ms: options.predictMs });
+    if ((options.predictMs ?? 0) > 0) this.pipeline.command({ cmd: 'setPredict', enabled: true, horizonMs: options.predictMs });
     const output: OrientationOutput = {
       update: (u) => this.onUpdate(u),
       status: () => ({ kind: 'api' }),

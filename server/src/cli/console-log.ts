@@ -1,6 +1,6 @@
 /** Server log lines for the console: time, level, message (codes are part of the message). */
 import type { ImuErrorCode } from '../errors.js';
-import type { LogLevel } from '../server/ws-hub.js';
+import type { LogLevel } from '../contract/ws-messages.js';
 import type { CliIo } from './cli-io.js';
 
 /** A log function writing `HH:MM:SS.mmm level message [code]` to stderr of `io`. */

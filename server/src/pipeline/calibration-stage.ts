@@ -10,7 +10,7 @@ import { applyCalibration, IDENTITY_CALIBRATION, type DeviceCalibration } from '
 import type { CalibrationStore } from '../calibration/calibration-store.js';
 import { StartupGyroBias } from '../calibration/gyro-bias.js';
 import { fitEllipsoid, MIN_ELLIPSOID_POINTS, type EllipsoidFit } from '../calibration/ellipsoid-fit.js';
-import type { LogLevel } from '../server/ws-hub.js';
+import type { LogLevel } from '../contract/ws-messages.js';
 
 /** Largest number of magnetometer points kept for one fit (100 Hz × 200 s). */
 const MAX_MAG_POINTS = 20_000;

@@ -10,8 +10,7 @@
  */
 import { ImuError, type ImuErrorCode } from '../errors.js';
 import type { PoseLineName, TextRecord } from '../protocol/text-stream-parser.js';
-import type { LogLevel } from '../server/ws-hub.js';
-import type { CourseKey } from '../server/command-schema.js';
+import type { CourseKey, LogLevel } from '../contract/ws-messages.js';
 
 /** Which course firmware the lines show. */
 export type CourseFirmwareKind = 'orientation' | 'pose-tracking' | 'unknown';

@@ -22,7 +22,7 @@ import {
 import { encodeCommand } from '../protocol/frame-encoder.js';
 import type { ByteSource } from '../sources/byte-source.js';
 import type { StreamKind } from '../protocol/stream-detector.js';
-import type { LogLevel } from '../server/ws-hub.js';
+import type { LogLevel } from '../contract/ws-messages.js';
 import { checkOption } from '../errors.js';
 
 /** Timer functions (a seam: tests pass fake ones). */

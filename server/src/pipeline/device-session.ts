@@ -12,7 +12,7 @@ import { StreamDemux, type StreamKind } from '../protocol/stream-detector.js';
 import type { TextRecord } from '../protocol/text-stream-parser.js';
 import { LOG_ERROR, LOG_WARNING, type AckFrame, type DeviceFrame, type InfoFrame, type UnknownInfoFrame } from '../protocol/frames.js';
 import { UnitConverter, type ConverterWarning } from '../protocol/unit-converter.js';
-import type { LogLevel } from '../server/ws-hub.js';
+import type { LogLevel } from '../contract/ws-messages.js';
 
 /** Callbacks of a {@link DeviceSession}. */
 export interface DeviceSessionHandlers {

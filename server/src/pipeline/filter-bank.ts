@@ -10,7 +10,7 @@ import type { ImuSample } from '../sample.js';
 import type { FilterFlags, OrientationFilter } from '../fusion/orientation-filter.js';
 import { FlatlandFilter } from '../fusion/flatland-filter.js';
 import { createFilter } from '../fusion/filter-registry.js';
-import { MAX_COMPARE } from '../server/command-schema.js';
+import { MAX_COMPARE, type FlatAngles } from '../contract/ws-messages.js';
 import { ClipGuard, type ClipPolicy } from './clip-guard.js';
 
 /** Options of {@link FilterBank}. */
@@ -84,9 +84,9 @@ export class FilterBank {
   }
 
   /** Flatland angles in degrees. */
-  flatAngles(): { gyr_deg: number; acc_deg: number; comp_deg: number } {
+  flatAngles(): FlatAngles {
     const a = this.flat.getFlatAngles(this.flatOut);
-    return { gyr_deg: a[0], acc_deg: a[1], comp_deg: a[2] };
+    return { gyrDeg: a[0], accDeg: a[1], compDeg: a[2] };
   }
 
   /** Current params of the main filter. */

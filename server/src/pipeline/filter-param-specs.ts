@@ -4,6 +4,7 @@
  * Params; `max` is the top of a sensible input range only (the filters check lower bounds, not
  * upper ones). Params missing here (a new filter, a new param) are sent as bare values.
  */
+import type { ParamSpec as WireParamSpec } from '../contract/ws-messages.js';
 
 /** Range and unit of one numeric param. */
 export interface ParamRange {
@@ -13,10 +14,6 @@ export interface ParamRange {
   unit: string;
 }
 
-/** A numeric param as sent in `hello`. */
-export interface ParamSpec extends ParamRange {
-  value: number;
-}
 
 const s = (min: number, max: number): ParamRange => ({ min, max, unit: 's' });
 const dps = (min: number, max: number): ParamRange => ({ min, max, unit: '°/s' });
@@ -70,13 +67,15 @@ export const FILTER_PARAM_RANGES: Readonly<Record<string, Readonly<Record<string
   flatland: { tau: s(0, 10) },
 });
 
-/** `params` of filter `name` for `hello`: numbers with a known range become {@link ParamSpec}, the rest stay as they are. */
-export function describeParams(name: string, params: object): Record<string, unknown> {
-  const ranges = FILTER_PARAM_RANGES[name] ?? {};
-  const out: Record<string, unknown> = {};
+/** `params` of filter `name` for `hello`: every number and boolean param as a {@link WireParamSpec}. */
+export function describeParams(name: string, params: object, defaults: object): Record<string, WireParamSpec> {
+  const ranges = Object.hasOwn(FILTER_PARAM_RANGES, name) ? FILTER_PARAM_RANGES[name] : {};
+  const out: Record<string, WireParamSpec> = {};
+  const dflt = defaults as Record<string, unknown>;
   for (const [key, value] of Object.entries(params)) {
-    const r = ranges[key];
-    out[key] = typeof value === 'number' && r !== undefined ? ({ value, ...r } satisfies ParamSpec) : value;
+    const r = Object.hasOwn(ranges, key) ? ranges[key] : undefined;
+    if (typeof value === 'number' && r !== undefined) out[key] = { type: 'number', value, default: dflt[key] as number, ...r, label: key, doc: '' };
+    else if (typeof value === 'boolean') out[key] = { type: 'boolean', value, default: dflt[key] as boolean, label: key, doc: '' };
   }
   return out;
 }

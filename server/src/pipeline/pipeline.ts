@@ -11,8 +11,8 @@ import { PACKAGE_VERSION } from '../package-info.js';
 import type { ByteSource, SourceStatus } from '../sources/byte-source.js';
 import { DEFAULT_FILTER_NAME, listFilters } from '../fusion/filter-registry.js';
 import type { InfoFrame } from '../protocol/frames.js';
-import type { Command } from '../server/command-schema.js';
-import type { LogLevel } from '../server/ws-hub.js';
+import { PROTOCOL_VERSION } from '../contract/ws-messages.js';
+import type { AnyCommandResult, Command, HelloMessage, LogLevel, LogMessage, OrientationMessage, ParamValues, PlotMessage, StatusMessage } from '../contract/ws-messages.js';
 import { DeviceSession } from './device-session.js';
 import { DeviceLink, type DeviceLinkOptions } from './device-link.js';
 import { clipText } from '../protocol/unit-converter.js';
@@ -23,7 +23,7 @@ import { PlotDecimator } from './plot-decimator.js';
 import { RateMeter } from './rate-meter.js';
 import { Recorder } from './recorder.js';
 import { asReplayControl } from './replay-control.js';
-import { buildStatus, type StatusMessage } from './status-message.js';
+import { buildStatus } from './status-message.js';
 import { CalibrationStage } from './calibration-stage.js';
 import { describeParams } from './filter-param-specs.js';
 import { DEVICE_FILTER_NAME, TextStreamView } from './text-stream-view.js';
@@ -37,9 +37,9 @@ const NO_ACC: Readonly<Vec3> = Object.freeze([0, 0, 0]) as Readonly<Vec3>;
 /** Where the pipeline's messages go (the WebSocket hub, or a test double). */
 export interface MessageSink {
   /** Newest-wins messages (orientation, plot). */
-  broadcastDroppable(msg: object): void;
+  broadcastDroppable(msg: OrientationMessage | PlotMessage): void;
   /** Messages every client must get (status, log). */
-  broadcast(msg: object): void;
+  broadcast(msg: StatusMessage | LogMessage): void;
   readonly clientCount: number;
   readonly droppedMessages: number;
 }
@@ -83,7 +83,7 @@ export const DEFAULT_PIPELINE_OPTIONS = Object.freeze({
 /** Prediction settings. */
 interface Predict {
   enabled: boolean;
-  horizon_ms: number;
+  horizonMs: number;
 }
 
 /** Ties one source to the sink; create, then {@link start}. */
@@ -106,7 +106,7 @@ export class Pipeline {
   private clipT = -Infinity;
   private lastT = 0;
   private readonly serverLog: NonNullable<PipelineOptions['log']>;
-  private predict: Predict = { enabled: false, horizon_ms: 20 };
+  private predict: Predict = { enabled: false, horizonMs: 20 };
   private readonly qPred: Quat = [1, 0, 0, 0];
   /** Angular acceleration of the main filter's rate, for prediction. */
   private readonly predictor = new DampedAccelerationPredictor();
@@ -231,13 +231,13 @@ export class Pipeline {
   }
 
   /** The `hello` message for a new client. */
-  hello(): object {
+  hello(): HelloMessage {
     const s = this.source.status();
     return {
       type: 'hello',
-      protocol: 1,
+      protocol: PROTOCOL_VERSION,
       server: this.opts.server,
-      filters: listFilters().map((f) => ({ name: f.name, label: f.label, usesMag: f.usesMag, params: describeParams(f.name, this.bank.paramsOf(f.name) ?? f.defaultParams) })),
+      filters: listFilters().map((f) => ({ name: f.name, label: f.label, usesMag: f.usesMag, description: f.description, params: describeParams(f.name, this.bank.paramsOf(f.name) ?? f.defaultParams, f.defaultParams) })),
       filter: this.bank.mainName,
       compare: this.bank.compareNames,
       source: { kind: s.kind, name: s.name },
@@ -257,7 +257,7 @@ export class Pipeline {
       clients: this.sink?.clientCount ?? 0,
       recording: this.recorder.state(),
       replay: replay ? replay.replayState() : null,
-      filter: { name: this.bank.mainName, params: this.bank.mainParams() },
+      filter: { name: this.bank.mainName, params: this.bank.mainParams() as ParamValues },
       predict: { ...this.predict },
       calibration: this.calibration.status(),
       course: this.session.stream === 'text' ? this.course.status() : null,
@@ -268,79 +268,79 @@ export class Pipeline {
   }
 
   /** Executes a validated page command; the result is the reply's `result`. */
-  command(c: Command): unknown | Promise<unknown> {
+  command(c: Command): AnyCommandResult | Promise<AnyCommandResult> {
     switch (c.cmd) {
-      case 'get_status':
+      case 'getStatus':
         return this.status();
-      case 'set_filter':
+      case 'setFilter':
         this.bank.setMain(c.name);
         this.changed(`filter: ${c.name}`);
         return { filter: this.bank.mainName, params: this.bank.mainParams() };
-      case 'set_params': {
+      case 'setParams': {
         const params = this.bank.setParams(c.params, c.filter);
         this.changed(`params of ${c.filter ?? this.bank.mainName}: ${JSON.stringify(c.params)}`);
         return { filter: c.filter ?? this.bank.mainName, params };
       }
-      case 'set_compare':
+      case 'setCompare':
         this.bank.setCompare(c.filters);
         this.changed(`comparison filters: ${c.filters.join(', ') || 'none'}`);
         return { compare: this.bank.compareNames };
-      case 'set_predict':
-        this.predict = { enabled: c.enabled, horizon_ms: c.horizon_ms ?? this.predict.horizon_ms };
+      case 'setPredict':
+        this.predict = { enabled: c.enabled, horizonMs: c.horizonMs ?? this.predict.horizonMs };
         this.pushStatus();
         return { ...this.predict };
-      case 'reset_filter':
+      case 'resetFilter':
         this.bank.reset();
         this.changed('filters reset');
         return {};
-      case 'record_start':
+      case 'recordStart':
         return this.recorder.start(c.name).then((path) => {
           this.log('info', `recording to ${path}`);
           return { path };
         });
-      case 'record_stop':
+      case 'recordStop':
         return this.recorder.stop().then((r) => {
           this.log('info', `recording stopped: ${r.path} (${r.bytes} bytes)`);
           return r;
         });
-      case 'replay_pause':
+      case 'replayPause':
         this.replay(c.cmd).pause();
         this.pushStatus();
         return this.replay(c.cmd).replayState();
-      case 'replay_resume':
+      case 'replayResume':
         this.replay(c.cmd).resume();
         this.pushStatus();
         return this.replay(c.cmd).replayState();
-      case 'replay_speed':
+      case 'replaySpeed':
         this.replay(c.cmd).setSpeed(c.speed);
         this.pushStatus();
         return this.replay(c.cmd).replayState();
-      case 'estimate_bias':
+      case 'estimateBias':
         this.log('info', `hold still: measuring the gyro bias for ${c.seconds} s`);
-        return this.calibration.estimateBias(c.seconds).then((bias) => {
+        return this.calibration.estimateBias(c.seconds as number /* the parser fills the default */).then((bias) => {
           this.changed(`gyro bias ${bias.map((x) => x.toFixed(5)).join(', ')} rad/s`);
           return { bias };
         });
-      case 'course_key':
+      case 'courseKey':
         if (this.session.stream !== 'text') {
-          throw new ImuError('IMU_ERR_NOT_COURSE_BOARD', `course_key: the device is not a course board (it speaks ${this.session.stream ?? 'nothing yet'})`);
+          throw new ImuError('IMU_ERR_NOT_COURSE_BOARD', `courseKey: the device is not a course board (it speaks ${this.session.stream ?? 'nothing yet'})`);
         }
         this.course.key(c.key);
         this.log('info', `sent '${c.key}' to the course board`);
         return { key: c.key };
-      case 'device_start':
+      case 'deviceStart':
         return this.deviceCommand({ kind: 'start' });
-      case 'device_stop':
+      case 'deviceStop':
         return this.deviceCommand({ kind: 'stop' });
-      case 'device_info':
+      case 'deviceInfo':
         return this.deviceCommand({ kind: 'request_info' });
-      case 'set_rate':
-        return this.deviceCommand({ kind: 'set_rate', rateHz: c.rate_hz });
-      case 'set_ranges':
-        return this.deviceCommand({ kind: 'set_ranges', gyroFsDps: c.gyro_fs_dps, accelFsG: c.accel_fs_g });
-      case 'mag_cal_start':
+      case 'setRate':
+        return this.deviceCommand({ kind: 'set_rate', rateHz: c.rateHz });
+      case 'setRanges':
+        return this.deviceCommand({ kind: 'set_ranges', gyroFsDps: c.gyroFsDps, accelFsG: c.accelFsG });
+      case 'magCalStart':
         return this.calibration.magCalStart();
-      case 'mag_cal_stop': {
+      case 'magCalStop': {
         const r = this.calibration.magCalStop();
         this.changed(`magnetometer calibrated from ${r.points} points: field ${r.fieldStrength.toFixed(1)} µT, residual ${r.residualRms.toFixed(2)} µT, coverage ${(r.coverage * 100).toFixed(0)} %`);
         return r;
@@ -382,20 +382,20 @@ export class Pipeline {
     if (sink === null || sink.clientCount === 0) return;
     const rate = bank.rateOf();
     const flags = bank.flags();
-    const msg: Record<string, unknown> = {
+    const msg: OrientationMessage = {
       type: 'orientation',
       seq: s.seq,
-      t_us: s.tUs,
+      tUs: s.tUs,
       q,
       filter: bank.mainName,
       rate,
       flags: { rest: flags.rest ?? false, magDisturbed: flags.magDisturbed ?? false, bias: flags.bias ?? null },
       flat: bank.flatAngles(),
-      t_host_ms: Date.now(),
+      tHostMs: Date.now(),
     };
     if (this.predict.enabled) {
-      msg.q_pred = this.predictor.predict(q, rate, this.predict.horizon_ms / 1000, this.qPred);
-      msg.predict_ms = this.predict.horizon_ms;
+      msg.qPred = this.predictor.predict(q, rate, this.predict.horizonMs / 1000, this.qPred);
+      msg.predictMs = this.predict.horizonMs;
     }
     if (bank.compareNames.length > 0) msg.compare = bank.compareQuats();
     sink.broadcastDroppable(msg);
@@ -410,8 +410,8 @@ export class Pipeline {
     u.hostMs = Date.now();
     u.q = q;
     u.rate = rate;
-    u.predictMs = this.predict.enabled ? this.predict.horizon_ms : 0;
-    u.qOut = this.predict.enabled ? this.predictor.predict(q, rate, this.predict.horizon_ms / 1000, this.qOutPred) : q;
+    u.predictMs = this.predict.enabled ? this.predict.horizonMs : 0;
+    u.qOut = this.predict.enabled ? this.predictor.predict(q, rate, this.predict.horizonMs / 1000, this.qOutPred) : q;
     for (const o of this.outputs) {
       try {
         o.update(u);
@@ -437,21 +437,21 @@ export class Pipeline {
     if (this.outputs.length > 0) this.feedOutputs(seq, tUs, o.q, o.rate);
     const sink = this.sink;
     if (sink === null || sink.clientCount === 0) return;
-    const msg: Record<string, unknown> = {
+    const msg: OrientationMessage = {
       type: 'orientation',
       seq,
-      t_us: tUs,
+      tUs,
       q: o.q,
       filter: DEVICE_FILTER_NAME,
       rate: o.rate,
       flags: { rest: false, magDisturbed: false, bias: null },
-      t_host_ms: Date.now(),
+      tHostMs: Date.now(),
     };
     if (o.flat !== null) msg.flat = o.flat;
     if (Object.keys(o.compare).length > 0) msg.compare = o.compare;
     if (this.predict.enabled) {
-      msg.q_pred = predictOrientation(o.q, o.rate, this.predict.horizon_ms / 1000);
-      msg.predict_ms = this.predict.horizon_ms;
+      msg.qPred = predictOrientation(o.q, o.rate, this.predict.horizonMs / 1000);
+      msg.predictMs = this.predict.horizonMs;
     }
     sink.broadcastDroppable(msg);
   }
@@ -480,7 +480,7 @@ export class Pipeline {
 
   private pushPlot(): void {
     const b = this.decimator.take();
-    if (b !== null && this.sink !== null && this.sink.clientCount > 0) this.sink.broadcastDroppable({ type: 'plot', ...b });
+    if (b !== null && this.sink !== null && this.sink.clientCount > 0) this.sink.broadcastDroppable({ type: 'plot', ...b } satisfies PlotMessage);
   }
 
   private log(level: LogLevel, message: string, code?: ImuErrorCode): void {

@@ -1,19 +1,12 @@
 /** Collects the plot history between two `plot` messages, keeping at most one point per interval of device time. */
+import type { PlotMessage } from '../contract/ws-messages.js';
 import type { Quat } from '../math/quat.js';
 import { quatToEulerZYX } from '../math/quat.js';
 import type { Vec3 } from '../math/vec3.js';
 import type { ImuSample } from '../sample.js';
 
-/** The `plot` message of docs/websocket.md (without `type`). */
-export interface PlotBatch {
-  /** Device time, s. */
-  t: number[];
-  gyr: [number[], number[], number[]];
-  acc: [number[], number[], number[]];
-  /** µT; null before the first magnetometer sample. */
-  mag: [Array<number | null>, Array<number | null>, Array<number | null>];
-  euler_deg: [number[], number[], number[]];
-}
+/** The `plot` message (contract/ws-messages.ts) without `type`. */
+export type PlotBatch = Omit<PlotMessage, 'type'>;
 
 const DEG = 180 / Math.PI;
 
@@ -45,7 +38,7 @@ export class PlotDecimator {
       b.acc[k].push(s.acc[k]);
       // JSON has no NaN: no magnetometer value yet is sent as null.
       b.mag[k].push(Number.isNaN(this.lastMag[k]) ? null : this.lastMag[k]);
-      b.euler_deg[k].push(this.euler[k] * DEG);
+      b.eulerDeg[k].push(this.euler[k] * DEG);
     }
   }
 
@@ -64,5 +57,5 @@ export class PlotDecimator {
 }
 
 function emptyBatch(): PlotBatch {
-  return { t: [], gyr: [[], [], []], acc: [[], [], []], mag: [[], [], []], euler_deg: [[], [], []] };
+  return { t: [], gyr: [[], [], []], acc: [[], [], []], mag: [[], [], []], eulerDeg: [[], [], []] };
 }

@@ -3,16 +3,13 @@ import { EventEmitter } from 'node:events';
 import { makeDirectory } from '../make-dir.js';
 import { join, resolve } from 'node:path';
 import { ImuError } from '../errors.js';
-import { RECORD_NAME_RE } from '../server/command-schema.js';
+import { RECORD_NAME_PATTERN, type RecordingState } from '../contract/ws-messages.js';
+
+const RECORD_NAME_RE = new RegExp(RECORD_NAME_PATTERN);
 import { DumpWriter } from './dump-writer.js';
 
 /** Recording state as in the `status` message. */
-export interface RecordingState {
-  active: boolean;
-  path: string | null;
-  bytes: number;
-  error?: { code: string; message: string };
-}
+export type { RecordingState };
 
 /** A recording name with a time stamp, e.g. `imu-20250101-120000.dump`. */
 export function defaultRecordingName(now: Date = new Date()): string {
@@ -23,7 +20,7 @@ export function defaultRecordingName(now: Date = new Date()): string {
 /** Throws `IMU_ERR_BAD_OPTION` unless `name` is a plain file name allowed for recordings. */
 export function checkRecordingName(name: string): void {
   // A leading '-' would read as an option to whatever shell tool the user runs on the file next.
-  if (!RECORD_NAME_RE.test(name) || name.startsWith('.') || name.startsWith('-')) {
+  if (!RECORD_NAME_RE.test(name)) {
     throw new ImuError('IMU_ERR_BAD_OPTION', `option 'name': '${name.slice(0, 70)}' is not a file name of 1..64 characters [A-Za-z0-9._-] not starting with '.' or '-'`, { option: 'name' });
   }
 }

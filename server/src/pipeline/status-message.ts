@@ -1,10 +1,8 @@
-/** Builds the `status` message of docs/websocket.md from a snapshot of the pipeline. */
+/** Builds the `status` message (contract/ws-messages.ts) from a snapshot of the pipeline. */
+import type { CalibrationStatus, DeviceInfo, ParamValues, RecordingState, ReplayState, StatusMessage } from '../contract/ws-messages.js';
 import type { SourceStatus } from '../sources/byte-source.js';
 import type { InfoFrame } from '../protocol/frames.js';
-import type { DecoderCounters } from '../protocol/frame-decoder.js';
 import type { SessionCounters } from './device-session.js';
-import type { RecordingState } from './recorder.js';
-import type { ReplayState } from './replay-control.js';
 import type { CourseBoardStatus } from './course-board-control.js';
 import type { LinkStatus } from './device-link.js';
 
@@ -19,9 +17,9 @@ export interface StatusSnapshot {
   clients: number;
   recording: RecordingState;
   replay: ReplayState | null;
-  filter: { name: string; params: object };
-  predict: { enabled: boolean; horizon_ms: number };
-  calibration: object | null;
+  filter: { name: string; params: ParamValues };
+  predict: { enabled: boolean; horizonMs: number };
+  calibration: CalibrationStatus;
   /** A course board's firmware, mode and INFO lines (text stream only), else null. */
   course?: CourseBoardStatus | null;
   link: LinkStatus;
@@ -31,53 +29,10 @@ export interface StatusSnapshot {
   unsupportedDevice: { protocol: number; fw: [number, number, number] } | null;
 }
 
-/** The `status` message. */
-export interface StatusMessage {
-  type: 'status';
-  source: { kind: string; name: string; state: string; error?: { code: string; message: string }; reconnects: number };
-  stream: 'binary' | 'text' | null;
-  device: Omit<InfoFrame, 'kind'> | null;
-  /** The device link: handshake state, protocol version, latest ack (docs/websocket.md). */
-  link: LinkStatus & { unsupported_device: { protocol: number; fw: [number, number, number] } | null };
-  /** Axes at full scale within the last second. */
-  clip: { active: boolean; axes: string[] };
-  rate_hz: number;
-  counters: DecoderCounters & {
-    /** Device clock steps replaced by the nominal period (IMU_ERR_TIME_JUMP). */
-    time_jumps: number;
-    dropped_messages: number;
-    /** Course text stream: records parsed and lines not understood. */
-    text_records: number;
-    text_bad_lines: number;
-    /** Sample frames dropped as duplicates (seq repeated). */
-    duplicates: number;
-    /** Samples the device flagged I2C_ERROR (not integrated). */
-    i2c_errors: number;
-    /** Samples the device flagged OVERRUN. */
-    overrun_flags: number;
-    /** Samples with an axis at full scale. */
-    clipped: number;
-    /** Samples held until the info frame came. */
-    held: number;
-    /** Samples dropped: no info frame in time (hold buffer full). */
-    no_info: number;
-    /** Samples dropped: unknown protocol version. */
-    unsupported: number;
-  };
-  clients: number;
-  recording: RecordingState;
-  replay: ReplayState | null;
-  filter: { name: string; params: object };
-  predict: { enabled: boolean; horizon_ms: number };
-  calibration: object | null;
-  /** Course text stream: what the board runs and shows (docs/websocket.md), else null. */
-  course: CourseBoardStatus | null;
-}
-
 /** The message for `s` (pure). */
 export function buildStatus(s: StatusSnapshot): StatusMessage {
   const c = s.counters;
-  let device: Omit<InfoFrame, 'kind'> | null = null;
+  let device: DeviceInfo | null = null;
   if (s.device !== null) {
     const { kind: _kind, ...rest } = s.device;
     device = rest;
@@ -93,28 +48,37 @@ export function buildStatus(s: StatusSnapshot): StatusMessage {
     },
     stream: s.stream,
     device,
-    link: { ...s.link, unsupported_device: s.unsupportedDevice },
+    link: {
+      state: s.link.state,
+      protocol: s.link.protocol,
+      supported: [...s.link.supported],
+      infoRequests: s.link.info_requests,
+      lastAck: s.link.last_ack === null ? null : { cmd: s.link.last_ack.cmd, status: s.link.last_ack.status, detail: s.link.last_ack.detail, atMs: s.link.last_ack.at_ms },
+      pending: s.link.pending,
+      ...(s.link.error ? { error: s.link.error } : {}),
+      unsupportedDevice: s.unsupportedDevice,
+    },
     clip: s.clip,
-    rate_hz: Math.round(s.rateHz * 10) / 10,
+    rateHz: Math.round(s.rateHz * 10) / 10,
     counters: {
       bytes: c.bytes,
       frames: c.frames,
       samples: c.samples,
-      crc_errors: c.crc_errors,
+      crcErrors: c.crc_errors,
       resyncs: c.resyncs,
-      bad_frames: c.bad_frames,
+      badFrames: c.bad_frames,
       lost: c.lost,
       resets: c.resets,
-      time_jumps: c.time_jumps,
-      dropped_messages: s.droppedMessages,
-      text_records: c.text_records,
-      text_bad_lines: c.text_bad_lines,
+      timeJumps: c.time_jumps,
+      droppedMessages: s.droppedMessages,
+      textRecords: c.text_records,
+      textBadLines: c.text_bad_lines,
       duplicates: c.duplicates,
-      i2c_errors: c.i2c_errors,
-      overrun_flags: c.overrun_flags,
+      i2cErrors: c.i2c_errors,
+      overrunFlags: c.overrun_flags,
       clipped: c.clipped,
       held: c.held,
-      no_info: c.no_info,
+      noInfo: c.no_info,
       unsupported: c.unsupported,
     },
     clients: s.clients,
@@ -123,6 +87,25 @@ export function buildStatus(s: StatusSnapshot): StatusMessage {
     filter: s.filter,
     predict: s.predict,
     calibration: s.calibration,
-    course: s.course ?? null,
+    course: s.course ? courseStatus(s.course) : null,
+  };
+}
+
+/** `status.course` in the wire's names. */
+function courseStatus(c: CourseBoardStatus): NonNullable<StatusMessage['course']> {
+  return {
+    firmware: c.firmware,
+    about: c.about,
+    mode: c.mode,
+    modeName: c.mode_name,
+    baseStationMode: c.base_station_mode,
+    readsPerSec: c.reads_per_sec,
+    gyrBias: c.gyr_bias,
+    gyrVar: c.gyr_var,
+    accBias: c.acc_bias,
+    accVar: c.acc_var,
+    autoSelects: c.auto_selects,
+    lastMessage: c.last_message,
+    pose: { ...c.pose },
   };
 }

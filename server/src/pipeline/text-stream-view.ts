@@ -8,6 +8,7 @@ import { quatFromAxisAngle, quatMultiply, type Quat } from '../math/quat.js';
 import type { Vec3 } from '../math/vec3.js';
 import type { ImuSample } from '../sample.js';
 import type { TextRecord } from '../protocol/text-stream-parser.js';
+import type { FlatAngles } from '../contract/ws-messages.js';
 
 /** Filter name shown for the device's own estimate. */
 export const DEVICE_FILTER_NAME = 'device';
@@ -17,7 +18,7 @@ export interface TextOrientation {
   q: Quat;
   compare: Record<string, Quat>;
   rate: Vec3;
-  flat: { gyr_deg: number; acc_deg: number; comp_deg: number } | null;
+  flat: FlatAngles | null;
 }
 
 const UPRIGHT = quatFromAxisAngle([1, 0, 0], Math.PI / 2);
@@ -44,7 +45,7 @@ export class TextStreamView {
         }
         return { q: [...r.qEnu], compare: this.lastQG ? { 'device-gyro': this.lastQG } : {}, rate: [...this.rate], flat: this.flat };
       case 'flat': {
-        this.flat = { gyr_deg: r.gyrDeg, acc_deg: r.accDeg, comp_deg: r.compDeg };
+        this.flat = { gyrDeg: r.gyrDeg, accDeg: r.accDeg, compDeg: r.compDeg };
         // The upright board turned by the complementary angle, as the flatland filter reports it.
         const q = quatMultiply(UPRIGHT, quatFromAxisAngle([0, 0, 1], r.compDeg * DEG));
         return { q, compare: {}, rate: [...this.rate], flat: this.flat };

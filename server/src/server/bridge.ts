@@ -4,7 +4,8 @@ import type { ByteSource } from '../sources/byte-source.js';
 import { Pipeline, type PipelineOptions } from '../pipeline/pipeline.js';
 import type { OrientationOutput } from '../pipeline/orientation-output.js';
 import { startHttpServer, type HttpServerHandle } from './http-server.js';
-import { WsHub, type LogLevel, type WsHubOptions } from './ws-hub.js';
+import type { LogLevel } from '../contract/ws-messages.js';
+import { WsHub, type WsHubOptions } from './ws-hub.js';
 import { vrLinkBody, vrViewUrls } from './vr-link.js';
 import { CourseWsServer, type CourseWsOptions } from '../outputs/course-ws.js';
 

@@ -6,13 +6,11 @@ import type { IncomingMessage } from 'node:http';
 import type { Duplex } from 'node:stream';
 import { WebSocketServer, WebSocket, type RawData } from 'ws';
 import { ImuError, type ImuErrorCode } from '../errors.js';
-import { MAX_MESSAGE_BYTES, parseClientMessage, type Command, type CommandId } from './command-schema.js';
+import { MAX_MESSAGE_BYTES, type AnyCommandResult, type Command, type CommandId, type HelloMessage, type LogLevel, type ReplyMessage, type ServerMessage } from '../contract/ws-messages.js';
+import { parseClientMessage } from '../contract/parse-command.js';
 import { TokenBucket } from './token-bucket.js';
 import type { HttpServerHandle } from './http-server.js';
 import { hasAccessToken, isLoopbackHost } from './http-server.js';
-
-/** Log levels as on the page. */
-export type LogLevel = 'info' | 'warn' | 'error';
 
 /** Least time between two log lines about refused upgrades of one kind, ms. */
 const REFUSED_LOG_MS = 5000;
@@ -49,9 +47,9 @@ export const DEFAULT_WS_HUB_OPTIONS: Readonly<Required<WsHubOptions>> = Object.f
 /** What the hub needs from the bridge. */
 export interface WsHubHandlers {
   /** The `hello` message for a new client. */
-  hello(): object;
+  hello(): HelloMessage;
   /** Executes a command; the return value is the reply's `result`; throw an `ImuError` to refuse. */
-  command(command: Command, clientId: number): unknown | Promise<unknown>;
+  command(command: Command, clientId: number): AnyCommandResult | Promise<AnyCommandResult>;
   /** Server-side log line (console); `code` when there is one. */
   log(level: LogLevel, message: string, code?: ImuErrorCode): void;
 }
@@ -97,7 +95,7 @@ export class WsHub {
   }
 
   /** Sends a droppable message (orientation, plot): skipped for a congested client, newest wins. */
-  broadcastDroppable(msg: object): void {
+  broadcastDroppable(msg: ServerMessage): void {
     if (this.clients.size === 0) return;
     const buf = Buffer.from(JSON.stringify(msg), 'utf8');
     for (const c of this.clients.values()) {
@@ -117,7 +115,7 @@ export class WsHub {
   }
 
   /** Sends a message every client must get (status, log): always queued, stuck clients are dropped. */
-  broadcast(msg: object): void {
+  broadcast(msg: ServerMessage): void {
     if (this.clients.size === 0) return;
     const buf = Buffer.from(JSON.stringify(msg), 'utf8');
     for (const c of this.clients.values()) {
@@ -208,7 +206,7 @@ export class WsHub {
       this.reply(c, parsed.id, { code: parsed.code, message: parsed.message });
       return;
     }
-    let result: unknown;
+    let result: AnyCommandResult | Promise<AnyCommandResult>;
     try {
       result = this.handlers.command(parsed.command, c.id);
     } catch (err) {
@@ -225,8 +223,8 @@ export class WsHub {
     }
   }
 
-  private reply(c: Client, id: CommandId, error?: { code: ImuErrorCode; message: string }, result?: unknown): void {
-    const msg = error ? { type: 'reply', id, ok: false, error } : { type: 'reply', id, ok: true, ...(result === undefined ? {} : { result }) };
+  private reply(c: Client, id: CommandId | null, error?: { code: ImuErrorCode; message: string }, result?: unknown): void {
+    const msg: ReplyMessage = error ? { type: 'reply', id, ok: false, error } : { type: 'reply', id, ok: true, ...(result === undefined ? {} : { result }) };
     this.sendReliable(c, Buffer.from(JSON.stringify(msg), 'utf8'));
   }
 

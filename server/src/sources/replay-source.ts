@@ -42,9 +42,9 @@ export const DEFAULT_REPLAY_SOURCE_OPTIONS: Readonly<Omit<ReplaySourceOptions, '
 /** Where a replay is (the WebSocket `status.replay` object). */
 export interface ReplayPosition {
   /** Play time within the dump, s. */
-  position_s: number;
+  positionS: number;
   /** Play time of the last unit, s. */
-  duration_s: number;
+  durationS: number;
   paused: boolean;
   speed: number;
 }
@@ -129,7 +129,7 @@ export class ReplaySource extends EventEmitter implements ByteSource {
   position(): ReplayPosition {
     const duration = this.schedule?.duration ?? 0;
     const pos = this.schedule === null ? 0 : Math.min(duration, Math.max(0, this.pacer.mediaTime() - this.passStart));
-    return { position_s: pos, duration_s: duration, paused: this.pacer.isPaused(), speed: this.pacer.getSpeed() };
+    return { positionS: pos, durationS: duration, paused: this.pacer.isPaused(), speed: this.pacer.getSpeed() };
   }
 
   private setStatus(state: SourceState, error?: { code: string; message: string }): void {

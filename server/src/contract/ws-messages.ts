@@ -1,0 +1,479 @@
+/**
+ * The WebSocket contract, both directions, in one place: TypeBox schemas from which come the
+ * static types (server and page), the runtime validation of commands (command-parser.ts) and the
+ * JSON Schema (the schemas are JSON Schema objects). docs/websocket.md's reference section is
+ * generated from these schemas (scripts/ws-docs.ts) and a test fails when the two disagree.
+ *
+ * Wire names are camelCase. Every field has a `description`: it is the documentation.
+ * Adding a message: define its schema here, add it to SERVER_MESSAGES or COMMANDS, then run
+ * `npm run docs:ws`.
+ */
+import { Type, type Static, type TSchema } from '@sinclair/typebox';
+import { ACCEL_RANGES_G, DEVICE_RATE_MAX_HZ, DEVICE_RATE_MIN_HZ, GYRO_RANGES_DPS } from '../protocol/frames.js';
+
+/** Protocol version sent in `hello`; raised on every incompatible change (see the changelog in docs/websocket.md). */
+export const PROTOCOL_VERSION = 2;
+/** Largest accepted client message, bytes (also the ws `maxPayload`). */
+export const MAX_MESSAGE_BYTES = 4096;
+/** Largest `setCompare` list. */
+export const MAX_COMPARE = 6;
+/** Most params in one `setParams`. */
+export const MAX_PARAMS = 32;
+/** Recording names: a file name only, not starting with '.' or '-'. */
+export const RECORD_NAME_PATTERN = '^[A-Za-z0-9_][A-Za-z0-9._-]{0,63}$';
+/** Filter names as the registry spells them. */
+export const FILTER_NAME_PATTERN = '^[A-Za-z0-9_-]{1,32}$';
+/** Keys a page may send to a course-firmware board (stream mode digits, reset, bias). */
+export const COURSE_KEYS = Object.freeze(['0', '1', '2', '3', '4', '5', 'r', 'b'] as const);
+/** Parameter names: identifiers. */
+export const PARAM_NAME_PATTERN = '^[A-Za-z][A-Za-z0-9_]{0,63}$';
+
+// ---------------------------------------------------------------------------------------------
+// Building blocks
+
+const Num = (description: string, options: object = {}) => Type.Number({ description, ...options });
+const Str = (description: string, options: object = {}) => Type.String({ description, ...options });
+const Bool = (description: string) => Type.Boolean({ description });
+const Nullable = <T extends TSchema>(t: T, description: string) => Type.Union([t, Type.Null()], { description });
+
+/** `[w, x, y, z]`, sensor to earth, earth frame ENU. */
+export const QuatSchema = Type.Tuple([Type.Number(), Type.Number(), Type.Number(), Type.Number()], { description: 'quaternion [w, x, y, z], sensor to earth (ENU)' });
+/** Three numbers, x y z. */
+export const Vec3Schema = Type.Tuple([Type.Number(), Type.Number(), Type.Number()], { description: '[x, y, z]' });
+/** An error as the server reports it. */
+export const ErrorInfoSchema = Type.Object(
+  { code: Str("stable error code (docs/errors.md), e.g. 'IMU_ERR_BAD_MESSAGE'"), message: Str('human-readable explanation') },
+  { description: 'an error: {code, message}' },
+);
+const FilterName = Str('filter registry name', { pattern: FILTER_NAME_PATTERN });
+const Series3 = (description: string) => Type.Tuple([Type.Array(Type.Number()), Type.Array(Type.Number()), Type.Array(Type.Number())], { description });
+const NullableNumber = Type.Union([Type.Number(), Type.Null()]);
+export const ParamValueSchema = Type.Union([Type.Number(), Type.Boolean()], { description: 'a parameter value' });
+/** Current params of one filter, name to value. */
+export const ParamValuesSchema = Type.Record(Type.String(), ParamValueSchema, { description: 'parameter values by name' });
+
+// ---------------------------------------------------------------------------------------------
+// Server to page
+
+/** One parameter of a filter as `hello` describes it (from the filter's own parameter definition). */
+export const ParamSpecSchema = Type.Union(
+  [
+    Type.Object({
+      type: Type.Literal('number', { description: "'number'" }),
+      value: Num('current value'),
+      default: Num('default value'),
+      min: Num('smallest accepted value'),
+      max: Num('largest accepted value'),
+      unit: Str("unit as shown ('' when unitless)"),
+      label: Str('display name'),
+      doc: Str('one-line description'),
+    }),
+    Type.Object({
+      type: Type.Literal('boolean', { description: "'boolean'" }),
+      value: Bool('current value'),
+      default: Bool('default value'),
+      label: Str('display name'),
+      doc: Str('one-line description'),
+    }),
+  ],
+  { title: 'ParamSpec', description: 'a numeric or a boolean parameter' },
+);
+
+/** A filter as listed in `hello`. */
+export const FilterDescriptionSchema = Type.Object({
+  name: FilterName,
+  label: Str('display name'),
+  usesMag: Bool('whether the filter uses the magnetometer'),
+  description: Str('one-line description'),
+  params: Type.Record(Type.String(), ParamSpecSchema, { description: 'parameter name to its spec' }),
+});
+
+export const HelloMessageSchema = Type.Object(
+  {
+    type: Type.Literal('hello'),
+    protocol: Type.Literal(PROTOCOL_VERSION, { description: `protocol version (${PROTOCOL_VERSION})` }),
+    server: Type.Object({ name: Str('server name'), version: Str('server version') }, { description: 'server name and version' }),
+    filters: Type.Array(FilterDescriptionSchema, { description: 'every filter the server can run, the default first' }),
+    filter: Str('name of the main filter'),
+    compare: Type.Array(Type.String(), { description: 'names of the comparison filters' }),
+    source: Type.Object({ kind: Str("'serial', 'replay' or 'simulate'"), name: Str('port, file or generator name') }, { description: 'where the samples come from' }),
+  },
+  { description: 'sent once on connect' },
+);
+
+export const FlatAnglesSchema = Type.Object(
+  { gyrDeg: Num('gyro-only roll, °'), accDeg: Num('accelerometer roll, °'), compDeg: Num('complementary roll, °') },
+  { description: 'flatland roll angles about sensor z, ° in (−180, 180]' },
+);
+
+export const OrientationMessageSchema = Type.Object(
+  {
+    type: Type.Literal('orientation'),
+    seq: Num('device sequence number (u16; counted by the host for the course text stream)'),
+    tUs: Num('device time stamp, µs (u32)'),
+    q: QuatSchema,
+    filter: Str("main filter name ('device' for the course text stream)"),
+    rate: Type.Tuple([Type.Number(), Type.Number(), Type.Number()], { description: 'angular rate, rad/s, bias removed, sensor frame' }),
+    flags: Type.Object(
+      {
+        rest: Bool('the sensor is at rest'),
+        magDisturbed: Bool('the magnetometer is judged disturbed'),
+        bias: Nullable(Vec3Schema, 'gyro bias estimate, rad/s, or null'),
+      },
+      { description: 'filter flags' },
+    ),
+    qPred: Type.Optional(Type.Tuple([Type.Number(), Type.Number(), Type.Number(), Type.Number()], { description: 'predicted quaternion (prediction on)' })),
+    predictMs: Type.Optional(Num('prediction horizon, ms (prediction on)')),
+    compare: Type.Optional(Type.Record(Type.String(), QuatSchema, { description: 'comparison filter name to its quaternion' })),
+    flat: Type.Optional(FlatAnglesSchema),
+    tHostMs: Num('server Date.now() when the sample left the decoder, ms'),
+  },
+  { description: 'every sample (newest wins for a slow client)' },
+);
+
+export const CountersSchema = Type.Object(
+  {
+    bytes: Num('bytes received'),
+    frames: Num('frames decoded'),
+    samples: Num('sample frames decoded'),
+    crcErrors: Num('frames with a bad CRC'),
+    resyncs: Num('times the decoder resynchronised'),
+    badFrames: Num('frames with a bad length or type'),
+    lost: Num('samples lost (sequence gaps)'),
+    resets: Num('device resets seen'),
+    timeJumps: Num('device clock steps replaced by the nominal period'),
+    textRecords: Num('course text stream: records parsed'),
+    textBadLines: Num('course text stream: lines not understood'),
+    droppedMessages: Num('orientation/plot messages skipped for slow clients'),
+    duplicates: Num('sample frames dropped as duplicates (seq repeated)'),
+    i2cErrors: Num('samples the device flagged I2C_ERROR (not integrated)'),
+    overrunFlags: Num('samples the device flagged OVERRUN'),
+    clipped: Num('samples with an axis at full scale'),
+    held: Num('samples held until the info frame came'),
+    noInfo: Num('samples dropped: no info frame in time'),
+    unsupported: Num('samples dropped: unknown protocol version'),
+  },
+  { description: 'counters since start' },
+);
+
+export const RecordingStateSchema = Type.Object(
+  {
+    active: Bool('a recording runs'),
+    path: Nullable(Type.String(), 'file of the current or last recording'),
+    bytes: Num('bytes written'),
+    error: Type.Optional(ErrorInfoSchema),
+  },
+  { description: 'recording state' },
+);
+
+export const ReplayStateSchema = Type.Object(
+  { paused: Bool('paused'), speed: Num('speed factor'), positionS: Num('play time within the dump, s'), durationS: Num('play time of the whole dump, s') },
+  { description: 'replay position' },
+);
+
+export const DeviceInfoSchema = Type.Object(
+  {
+    protocol: Num('device protocol version'),
+    fw: Type.Tuple([Type.Number(), Type.Number(), Type.Number()], { description: 'firmware version [major, minor, patch]' }),
+    whoAmI: Num('MPU-9250 WHO_AM_I'),
+    magWia: Num('AK8963 WIA'),
+    status: Num('STATUS_* bits'),
+    gyroFsDps: Num('gyro full scale, °/s'),
+    accelFsG: Num('accelerometer full scale, g'),
+    dlpfCfg: Num('DLPF_CFG'),
+    rateHz: Num('output sample rate, Hz'),
+    magRateHz: Num('AK8963 rate, Hz (0 = off)'),
+    asa: Type.Tuple([Type.Number(), Type.Number(), Type.Number()], { description: 'AK8963 sensitivity adjustment, u8 each' }),
+    overruns: Num('sample overruns'),
+    i2cErrors: Num('I²C errors'),
+  },
+  { description: 'the latest info frame (docs/protocol.md)' },
+);
+
+export const CalibrationStatusSchema = Type.Object(
+  {
+    serial: Nullable(Type.String(), 'USB serial number the calibration is stored under, or null'),
+    gyroBias: Type.Tuple([Type.Number(), Type.Number(), Type.Number()], { description: 'gyro bias in use, rad/s' }),
+    magOffset: Type.Tuple([Type.Number(), Type.Number(), Type.Number()], { description: 'magnetometer hard-iron offset, µT' }),
+    magSoftIron: Type.Array(Type.Array(Type.Number()), { description: 'soft-iron matrix, 3×3 rows' }),
+    startupBias: Type.Union([Type.Literal('collecting'), Type.Literal('moving'), Type.Literal('done'), Type.Literal('off')], { description: "start-up bias measurement: 'collecting', 'moving', 'done' or 'off'" }),
+    magCalPoints: Nullable(Type.Number(), 'points collected while a magnetometer calibration runs, else null'),
+    magCalCoverage: Nullable(Type.Number(), 'fraction 0..1 of direction bins seen while collecting, else null'),
+    updated: Nullable(Type.String(), 'when the calibration last changed (ISO 8601), null when never calibrated'),
+  },
+  { description: 'calibration in use' },
+);
+
+const NumbersOrNull = (description: string) => Nullable(Type.Array(Type.Number()), description);
+
+export const CourseStatusSchema = Type.Object(
+  {
+    firmware: Type.Union([Type.Literal('orientation'), Type.Literal('pose-tracking'), Type.Literal('unknown')], { description: "which course firmware: 'orientation', 'pose-tracking' or 'unknown'" }),
+    about: Str('what that firmware can and cannot do, one sentence'),
+    mode: Nullable(Type.Number(), 'stream mode 0-5 as the lines show it, null before a record'),
+    modeName: Nullable(Type.String(), "the stream mode's name"),
+    baseStationMode: Nullable(Type.Number(), 'pose-tracking firmware: base-station mode 0-2 (A-C)'),
+    readsPerSec: Nullable(Type.Number(), "the board's own nReads/sec (INFO mode)"),
+    gyrBias: NumbersOrNull('INFO: gyro bias, °/s'),
+    gyrVar: NumbersOrNull('INFO: gyro variance, (°/s)²'),
+    accBias: NumbersOrNull('INFO: accelerometer mean, m/s²'),
+    accVar: NumbersOrNull('INFO: accelerometer variance, (m/s²)²'),
+    autoSelects: Num('mode digits the bridge sent since the port opened'),
+    lastMessage: Nullable(Type.String(), 'latest `Measuring bias` / `WARNING…` line'),
+    pose: Type.Record(Type.String(), Type.Array(Type.Number()), { description: 'latest pose-tracking lines by record name (QH, PS, BS, NP, PD), values as sent' }),
+  },
+  { description: 'a course board (docs/course.md)' },
+);
+
+const Triple = (description: string) => Type.Tuple([Type.Number(), Type.Number(), Type.Number()], { description });
+
+export const AckSchema = Type.Object({
+  cmd: Str('device command name, e.g. SET_RATE'),
+  status: Str("'ok', 'bad_argument', 'unknown_command', 'bad_length' or 'status N'"),
+  detail: Num('detail byte'),
+  atMs: Num('host time of the ack, ms since the epoch'),
+}, { description: 'a device ack' });
+
+export const LinkStatusSchema = Type.Object(
+  {
+    state: Str("'idle', 'handshake', 'ready', 'no_reply', 'unsupported', 'read_only' or 'text'"),
+    protocol: Nullable(Type.Number(), 'protocol version the device reported, null before any info frame'),
+    supported: Type.Array(Type.Number(), { description: 'versions this bridge knows' }),
+    infoRequests: Num('REQUEST_INFO frames sent since the port opened'),
+    lastAck: Nullable(AckSchema, 'the latest ack'),
+    pending: Num('commands waiting for their ack'),
+    error: Type.Optional(ErrorInfoSchema),
+    unsupportedDevice: Nullable(Type.Object({ protocol: Num('its protocol version'), fw: Triple('its firmware version') }), 'a device speaking a protocol this bridge does not know'),
+  },
+  { description: 'the device link: handshake state, protocol version, latest ack' },
+);
+
+export const StatusMessageSchema = Type.Object(
+  {
+    type: Type.Literal('status'),
+    source: Type.Object(
+      {
+        kind: Type.Union([Type.Literal('serial'), Type.Literal('replay'), Type.Literal('simulate')], { description: "'serial', 'replay' or 'simulate'" }),
+        name: Str('port, file or generator name'),
+        state: Type.Union([Type.Literal('connecting'), Type.Literal('open'), Type.Literal('waiting'), Type.Literal('closed'), Type.Literal('error')], {
+          description: "'connecting', 'open', 'waiting', 'closed' or 'error'",
+        }),
+        error: Type.Optional(ErrorInfoSchema),
+        reconnects: Num('reopens since start'),
+      },
+      { description: 'the source' },
+    ),
+    stream: Nullable(Type.Union([Type.Literal('binary'), Type.Literal('text')]), "what the device speaks: 'binary', 'text' or null (not yet known)"),
+    device: Nullable(DeviceInfoSchema, 'latest info frame fields, or null'),
+    link: LinkStatusSchema,
+    clip: Type.Object({ active: Bool('an axis was at full scale within the last second'), axes: Type.Array(Type.String(), { description: 'those axes' }) }, { description: 'clipping' }),
+    rateHz: Num('sample rate measured from device time stamps, Hz'),
+    counters: CountersSchema,
+    clients: Num('connected pages'),
+    recording: RecordingStateSchema,
+    replay: Nullable(ReplayStateSchema, 'replay position, null for other sources'),
+    filter: Type.Object({ name: Str('main filter name'), params: ParamValuesSchema }, { description: 'main filter and its params' }),
+    predict: Type.Object({ enabled: Bool('prediction on'), horizonMs: Num('horizon, ms') }, { description: 'prediction settings' }),
+    calibration: CalibrationStatusSchema,
+    course: Nullable(CourseStatusSchema, 'course text stream: what the board runs and shows, else null'),
+  },
+  { description: '2 Hz and on change' },
+);
+
+export const PlotMessageSchema = Type.Object(
+  {
+    type: Type.Literal('plot'),
+    t: Type.Array(Type.Number(), { description: 'device time, s' }),
+    gyr: Series3('gyro [[x…], [y…], [z…]], rad/s'),
+    acc: Series3('accelerometer [[x…], [y…], [z…]], m/s²'),
+    mag: Type.Tuple([Type.Array(NullableNumber), Type.Array(NullableNumber), Type.Array(NullableNumber)], { description: 'magnetometer [[x…], [y…], [z…]], µT; null before the first sample' }),
+    eulerDeg: Series3('[[yaw…], [pitch…], [roll…]] of the main filter, z-y′-x″, °'),
+  },
+  { description: '10 Hz: decimated history since the last plot (≤ 100 points/s)' },
+);
+
+/** The id a client gave its command, echoed in the reply (null when it could not be read). */
+export const CommandIdSchema = Type.Union([Type.String({ maxLength: 64 }), Type.Number()], { description: 'string (≤ 64 chars) or finite number' });
+
+export const ReplyMessageSchema = Type.Union(
+  [
+    Type.Object({
+      type: Type.Literal('reply'),
+      id: Nullable(CommandIdSchema, 'the command id, echoed (null when it could not be read)'),
+      ok: Type.Literal(true),
+      result: Type.Optional(Type.Unknown({ description: "the command's result (see Commands)" })),
+    }),
+    Type.Object({
+      type: Type.Literal('reply'),
+      id: Nullable(CommandIdSchema, 'the command id, echoed (null when it could not be read)'),
+      ok: Type.Literal(false),
+      error: ErrorInfoSchema,
+    }),
+  ],
+  { description: 'answer to each command: `ok: true` with `result`, or `ok: false` with `error`' },
+);
+
+export const LogLevelSchema = Type.Union([Type.Literal('info'), Type.Literal('warn'), Type.Literal('error')], { description: "'info', 'warn' or 'error'" });
+
+export const LogMessageSchema = Type.Object(
+  { type: Type.Literal('log'), level: LogLevelSchema, message: Str('the line'), code: Type.Optional(Str('a code from docs/errors.md')) },
+  { description: 'events worth showing' },
+);
+
+/** Every server-to-page message by `type`. */
+export const SERVER_MESSAGES = {
+  hello: HelloMessageSchema,
+  orientation: OrientationMessageSchema,
+  status: StatusMessageSchema,
+  plot: PlotMessageSchema,
+  reply: ReplyMessageSchema,
+  log: LogMessageSchema,
+} as const;
+
+export const ServerMessageSchema = Type.Union(Object.values(SERVER_MESSAGES));
+
+// ---------------------------------------------------------------------------------------------
+// Page to server
+
+const NoArgs = Type.Object({}, { additionalProperties: false });
+const args = <P extends Parameters<typeof Type.Object>[0]>(props: P) => Type.Object(props, { additionalProperties: false });
+
+export const MagCalResultSchema = Type.Object({
+  offset: Type.Tuple([Type.Number(), Type.Number(), Type.Number()], { description: 'hard-iron offset, µT' }),
+  softIron: Type.Array(Type.Array(Type.Number()), { description: 'soft-iron matrix, 3×3' }),
+  fieldStrength: Num('field strength, µT'),
+  residualRms: Num('fit residual RMS, µT'),
+  coverage: Num('fraction 0..1 of direction bins reached'),
+  points: Num('points used'),
+  stored: Bool('stored for the device (false: no USB serial number)'),
+});
+
+/**
+ * Every command: its arguments (validated) and its reply's result. `effect` is the documentation
+ * of what it does.
+ */
+export const COMMANDS = {
+  getStatus: { args: NoArgs, result: StatusMessageSchema, effect: 'replies with the status message' },
+  setFilter: {
+    args: args({ name: FilterName }),
+    result: Type.Object({ filter: Type.String(), params: ParamValuesSchema }),
+    effect: 'switches the main filter (state starts fresh, params as last set)',
+  },
+  setParams: {
+    args: args({
+      filter: Type.Optional(FilterName),
+      params: Type.Record(Type.String({ pattern: PARAM_NAME_PATTERN }), ParamValueSchema, {
+        minProperties: 1,
+        maxProperties: MAX_PARAMS,
+        additionalProperties: false,
+        description: 'parameter name to value',
+      }),
+    }),
+    result: Type.Object({ filter: Type.String(), params: ParamValuesSchema }),
+    effect: "changes params of the main (or the named running) filter; every value is checked against the filter's parameter definition (type and range)",
+  },
+  setCompare: {
+    args: args({ filters: Type.Array(FilterName, { maxItems: MAX_COMPARE, uniqueItems: true, description: 'filter names' }) }),
+    result: Type.Object({ compare: Type.Array(Type.String()) }),
+    effect: 'filters run in parallel for the comparison view (fresh state)',
+  },
+  setPredict: {
+    args: args({ enabled: Bool('prediction on'), horizonMs: Type.Optional(Num('horizon, ms', { minimum: 0, maximum: 100 })) }),
+    result: Type.Object({ enabled: Type.Boolean(), horizonMs: Type.Number() }),
+    effect: 'prediction on/off and its horizon',
+  },
+  resetFilter: { args: NoArgs, result: Type.Object({}), effect: 'filters back to their initial state (params kept)' },
+  estimateBias: {
+    args: args({ seconds: Type.Optional(Num('measuring time, s', { minimum: 0.5, maximum: 10, default: 2 })) }),
+    result: Type.Object({ bias: Type.Tuple([Type.Number(), Type.Number(), Type.Number()], { description: 'gyro bias, rad/s' }) }),
+    effect: 'hold still: the gyro bias is re-estimated; an error if motion was seen',
+  },
+  recordStart: {
+    args: args({ name: Type.Optional(Str("file name only (no folder), not starting with '.' or '-'", { pattern: RECORD_NAME_PATTERN })) }),
+    result: Type.Object({ path: Type.String() }),
+    effect: 'starts a raw dump into the recording folder',
+  },
+  recordStop: { args: NoArgs, result: Type.Object({ path: Type.String(), bytes: Type.Number() }), effect: 'stops the recording' },
+  replayPause: { args: NoArgs, result: ReplayStateSchema, effect: 'pauses (replay source only)' },
+  replayResume: { args: NoArgs, result: ReplayStateSchema, effect: 'resumes (replay source only)' },
+  replaySpeed: { args: args({ speed: Num('speed factor', { minimum: 0.1, maximum: 10 }) }), result: ReplayStateSchema, effect: 'sets the replay speed (replay source only)' },
+  magCalStart: { args: NoArgs, result: Type.Object({ collecting: Type.Literal(true) }), effect: 'starts collecting magnetometer samples' },
+  magCalStop: { args: NoArgs, result: MagCalResultSchema, effect: 'fits the ellipsoid, stores it for the device and replies with the fit' },
+  deviceStart: { args: NoArgs, result: Type.Object({ ack: AckSchema, info: Nullable(DeviceInfoSchema, 'the info frame after the ack') }), effect: 'starts the device stream (START)' },
+  deviceStop: { args: NoArgs, result: Type.Object({ ack: AckSchema, info: Nullable(DeviceInfoSchema, 'the info frame after the ack') }), effect: 'stops the device stream (STOP)' },
+  deviceInfo: { args: NoArgs, result: Type.Object({ ack: AckSchema, info: Nullable(DeviceInfoSchema, 'the info frame after the ack') }), effect: 'asks the device for an info frame (REQUEST_INFO)' },
+  setRate: {
+    args: args({ rateHz: Type.Integer({ description: 'sample rate, Hz', minimum: DEVICE_RATE_MIN_HZ, maximum: DEVICE_RATE_MAX_HZ }) }),
+    result: Type.Object({ ack: AckSchema, info: Nullable(DeviceInfoSchema, 'the info frame after the ack') }),
+    effect: 'sets the device sample rate (SET_RATE)',
+  },
+  setRanges: {
+    args: args({
+      gyroFsDps: Type.Union(GYRO_RANGES_DPS.map((g) => Type.Literal(g)), { description: 'gyro full scale, °/s' }),
+      accelFsG: Type.Union(ACCEL_RANGES_G.map((g) => Type.Literal(g)), { description: 'accelerometer full scale, g' }),
+    }),
+    result: Type.Object({ ack: AckSchema, info: Nullable(DeviceInfoSchema, 'the info frame after the ack') }),
+    effect: 'sets the device full-scale ranges (SET_RANGES)',
+  },
+  courseKey: {
+    args: args({ key: Type.Union(COURSE_KEYS.map((k) => Type.Literal(k)), { description: "stream mode digit, 'r' reset or 'b' bias" }) }),
+    result: Type.Object({ key: Type.String() }),
+    effect:
+      "sends that character to a course-firmware board (stream mode, reset, bias; on the pose-tracking firmware '0'–'2' choose the base-station mode and '3'–'5' are refused with IMU_ERR_BAD_OPTION); IMU_ERR_NOT_COURSE_BOARD for any other device",
+  },
+} as const satisfies Record<string, { args: TSchema; result: TSchema; effect: string }>;
+
+/** The envelope of every page-to-server message. */
+export const CommandMessageSchema = Type.Object(
+  {
+    type: Type.Literal('cmd'),
+    id: CommandIdSchema,
+    cmd: Str('command name'),
+    args: Type.Optional(Type.Object({}, { description: 'the arguments (see Commands)' })),
+  },
+  { additionalProperties: false, description: `at most ${MAX_MESSAGE_BYTES} bytes` },
+);
+
+// ---------------------------------------------------------------------------------------------
+// Static types
+
+export type HelloMessage = Static<typeof HelloMessageSchema>;
+export type FilterDescription = Static<typeof FilterDescriptionSchema>;
+export type ParamSpec = Static<typeof ParamSpecSchema>;
+export type ParamValues = Static<typeof ParamValuesSchema>;
+export type OrientationMessage = Static<typeof OrientationMessageSchema>;
+export type FlatAngles = Static<typeof FlatAnglesSchema>;
+export type StatusMessage = Static<typeof StatusMessageSchema>;
+export type Counters = Static<typeof CountersSchema>;
+export type RecordingState = Static<typeof RecordingStateSchema>;
+export type ReplayState = Static<typeof ReplayStateSchema>;
+export type DeviceInfo = Static<typeof DeviceInfoSchema>;
+export type CalibrationStatus = Static<typeof CalibrationStatusSchema>;
+export type CourseStatus = Static<typeof CourseStatusSchema>;
+/** A key for a course-firmware board. */
+export type CourseKey = (typeof COURSE_KEYS)[number];
+export type PlotMessage = Static<typeof PlotMessageSchema>;
+export type ReplyMessage = Static<typeof ReplyMessageSchema>;
+export type LogLevel = Static<typeof LogLevelSchema>;
+export type LogMessage = Static<typeof LogMessageSchema>;
+export type ErrorInfo = Static<typeof ErrorInfoSchema>;
+export type ServerMessage = Static<typeof ServerMessageSchema>;
+export type CommandMessage = Static<typeof CommandMessageSchema>;
+export type CommandId = Static<typeof CommandIdSchema>;
+export type MagCalResult = Static<typeof MagCalResultSchema>;
+
+/** Every command name. */
+export type CommandName = keyof typeof COMMANDS;
+/** The validated arguments of command `K`. */
+export type CommandArgs<K extends CommandName> = Static<(typeof COMMANDS)[K]['args']>;
+/** The reply result of command `K`. */
+export type CommandResult<K extends CommandName> = Static<(typeof COMMANDS)[K]['result']>;
+/** A validated command: its name and arguments together. */
+export type Command = { [K in CommandName]: { cmd: K } & CommandArgs<K> }[CommandName];
+/** Any command's result. */
+export type AnyCommandResult = { [K in CommandName]: CommandResult<K> }[CommandName];
+
+/** True when `name` is a known command (own keys only: 'constructor' is not a command). */
+export function isCommandName(name: string): name is CommandName {
+  return Object.hasOwn(COMMANDS, name);
+}
