@@ -31,19 +31,9 @@ export const LAYERS: readonly (readonly string[])[] = [
   ['index'],
 ];
 
-/** Imports that run the wrong way today and are being removed (the WebSocket schema module moves them to contract/). */
+/** Imports that run the wrong way today and are being removed. */
 const PENDING: ReadonlySet<string> = new Set([
-  'pipeline/pipeline.ts -> server/command-schema.ts',
-  'pipeline/pipeline.ts -> server/ws-hub.ts',
-  'pipeline/filter-bank.ts -> server/command-schema.ts',
-  'pipeline/recorder.ts -> server/command-schema.ts',
-  'pipeline/calibration-stage.ts -> server/ws-hub.ts',
-  'pipeline/device-session.ts -> server/ws-hub.ts',
-  'pipeline/course-board-control.ts -> server/ws-hub.ts',
-  'pipeline/course-board-control.ts -> server/command-schema.ts',
-  'pipeline/device-link.ts -> server/ws-hub.ts',
-  // The course endpoint takes LogLevel (moving to contract/) and the loopback test from server/.
-  'outputs/course-ws.ts -> server/ws-hub.ts',
+  // The course endpoint takes the loopback test from server/.
   'outputs/course-ws.ts -> server/http-server.ts',
 ]);
 

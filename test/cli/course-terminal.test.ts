@@ -30,6 +30,6 @@ describe('routeCourseKeys', () => {
     expect(f.written).toEqual([]);
     expect(f.ws.mode).toBe(1);
     expect(f.resets).toEqual([1]);
-    expect(f.commands).toEqual(['reset_filter', 'estimate_bias']);
+    expect(f.commands).toEqual(['resetFilter', 'estimateBias']);
   });
 });

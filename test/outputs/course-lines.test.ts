@@ -66,7 +66,7 @@ describe('course lines', () => {
   });
 
   it('FLAT, GYR (deg/s from rad/s) and ACC lines', () => {
-    expect(courseFlatLine({ gyr_deg: 1, acc_deg: -2.5, comp_deg: 0.0004 })).toBe('FLAT 1.000 -2.500 0.000');
+    expect(courseFlatLine({ gyrDeg: 1, accDeg: -2.5, compDeg: 0.0004 })).toBe('FLAT 1.000 -2.500 0.000');
     expect(courseGyrLine([Math.PI, 0, -Math.PI / 2])).toBe('GYR: 180.000 0.000 -90.000');
     expect(courseAccLine([0.1, 9.81, -0.2])).toBe('ACC: 0.100 9.810 -0.200');
   });

@@ -10,7 +10,7 @@ async function server(stream: 'binary' | 'text' = 'binary', rateHz = 100): Promi
   const logs: { message: string; code?: string }[] = [];
   const deps: CourseWsDeps = {
     stream: () => stream,
-    flat: () => ({ gyr_deg: 1.5, acc_deg: -2, comp_deg: 0.25 }),
+    flat: () => ({ gyrDeg: 1.5, accDeg: -2, compDeg: 0.25 }),
     log: (_l, message, code) => logs.push({ message, code }),
     // The test drives tick() itself: no real timer.
     setInterval: () => setTimeout(() => undefined, 0),

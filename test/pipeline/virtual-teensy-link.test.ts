@@ -9,7 +9,7 @@ import { describe, expect, it, onTestFinished } from 'vitest';
 import { Pipeline, type MessageSink } from '../../server/src/pipeline/pipeline.js';
 import { SerialSource } from '../../server/src/sources/serial-source.js';
 import { infoIntPolling, STATUS_STREAMING } from '../../server/src/protocol/frames.js';
-import type { StatusMessage } from '../../server/src/pipeline/status-message.js';
+import type { StatusMessage } from '../../server/src/contract/ws-messages.js';
 import { openVirtualTeensy } from '../helpers/virtual-teensy.js';
 
 class Sink implements MessageSink {
@@ -49,26 +49,26 @@ describe('device link against the virtual Teensy', () => {
   it('handshake on open: ready with the firmware version and set-up; a rate change is acked and in effect; stop and start', async () => {
     const { p, sink, st } = await bridgeTo();
     const s = await until('link ready', () => st().link.state === 'ready' && st());
-    expect(s.link).toMatchObject({ protocol: 1, info_requests: 1 });
+    expect(s.link).toMatchObject({ protocol: 1, infoRequests: 1 });
     expect(s.device).toMatchObject({ protocol: 1, whoAmI: 0x71, magWia: 0x48, gyroFsDps: 2000, accelFsG: 16 });
     await until('orientation', () => sink.orientations > 100);
 
-    const r = (await p.command({ cmd: 'set_rate', rate_hz: 200 })) as { ack: { cmd: string; status: string }; info: { rateHz: number } };
+    const r = (await p.command({ cmd: 'setRate', rateHz: 200 })) as { ack: { cmd: string; status: string }; info: { rateHz: number } };
     expect(r.ack).toMatchObject({ cmd: 'SET_RATE', status: 'ok' });
     expect(r.info.rateHz).toBe(200);
     expect(st().device?.rateHz).toBe(200);
-    const ranges = (await p.command({ cmd: 'set_ranges', gyro_fs_dps: 1000, accel_fs_g: 8 })) as { info: { gyroFsDps: number; accelFsG: number } };
+    const ranges = (await p.command({ cmd: 'setRanges', gyroFsDps: 1000, accelFsG: 8 })) as { info: { gyroFsDps: number; accelFsG: number } };
     expect(ranges.info).toMatchObject({ gyroFsDps: 1000, accelFsG: 8 });
 
-    const stopped = (await p.command({ cmd: 'device_stop' })) as { info: { status: number } };
+    const stopped = (await p.command({ cmd: 'deviceStop' })) as { info: { status: number } };
     expect(stopped.info.status & STATUS_STREAMING).toBe(0);
     const before = p.samples;
     await new Promise((r) => setTimeout(r, 300));
     expect(p.samples - before).toBeLessThanOrEqual(2);
-    const started = (await p.command({ cmd: 'device_start' })) as { info: { status: number } };
+    const started = (await p.command({ cmd: 'deviceStart' })) as { info: { status: number } };
     expect(started.info.status & STATUS_STREAMING).toBe(STATUS_STREAMING);
     await until('samples again', () => p.samples > before + 50);
-    expect(st().counters).toMatchObject({ duplicates: 0, unsupported: 0, no_info: 0 });
+    expect(st().counters).toMatchObject({ duplicates: 0, unsupported: 0, noInfo: 0 });
     expect(sink.logs.filter((l) => l.level === 'error')).toEqual([]);
   }, 30_000);
 
@@ -88,7 +88,7 @@ describe('device link against the virtual Teensy', () => {
     await until('past the reset', () => p.samples > 2500, 20_000);
     const c = st().counters;
     expect(c.resets).toBe(0);
-    expect(c.lost + c.overrun_flags + c.i2c_errors).toBeGreaterThan(0);
+    expect(c.lost + c.overrunFlags + c.i2cErrors).toBeGreaterThan(0);
     expect(st().device).toMatchObject({ gyroFsDps: 2000, accelFsG: 16 });
   }, 40_000);
 

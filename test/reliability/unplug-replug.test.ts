@@ -17,7 +17,7 @@ function waitSeq(p: WsProbe, seq: number): Promise<unknown> {
   return p.waitFor((m) => m.type === 'orientation' && m.seq === seq, `orientation seq ${seq}`);
 }
 
-/** Polls get_status until the bridge has received `n` bytes. */
+/** Polls getStatus until the bridge has received `n` bytes. */
 async function untilBytes(p: WsProbe, n: number): Promise<void> {
   const t0 = Date.now();
   for (;;) {

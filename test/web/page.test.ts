@@ -200,7 +200,7 @@ describe('page against serve --replay', { timeout: 2 * STEP_TIMEOUT }, () => {
     expect(a).not.toBe(b);
   });
 
-  it('set_filter from the selector: later orientation messages carry the new filter', async () => {
+  it('setFilter from the selector: later orientation messages carry the new filter', async () => {
     const before = await hook((h) => h.lastMessage.filter);
     const next = before === 'madgwick' ? 'mahony' : 'madgwick';
     await page.selectOption('#filter-select', next);

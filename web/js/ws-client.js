@@ -6,7 +6,7 @@
 /** First reconnect delay, ms; doubles after each failed attempt up to MAX_BACKOFF_MS. */
 const MIN_BACKOFF_MS = 250;
 const MAX_BACKOFF_MS = 4000;
-/** A command without a reply after this long is failed locally (estimate_bias may take 10 s). */
+/** A command without a reply after this long is failed locally (estimateBias may take 10 s). */
 const REPLY_TIMEOUT_MS = 15000;
 
 /** @typedef {'connecting' | 'open' | 'closed'} ConnectionState */

@@ -7,7 +7,7 @@
 import type { ImuErrorCode } from '../errors.js';
 import type { Pipeline } from '../pipeline/pipeline.js';
 import type { CourseWsServer } from '../outputs/course-ws.js';
-import type { LogLevel } from '../server/ws-hub.js';
+import type { LogLevel } from '../contract/ws-messages.js';
 
 const MODE_NAMES = ['INFO (nReads/sec)', 'FLAT', 'THREED (QG, EA, QC)', 'GYR', 'ACC', 'QC'];
 
@@ -23,9 +23,9 @@ export function routeCourseKeys(keys: Buffer, pipeline: Pipeline, courseWs: Cour
       log('info', `course endpoint: stream mode ${k} ${MODE_NAMES[courseWs.mode]}`);
     } else if (k === 'r') {
       courseWs.resetGyro();
-      pipeline.command({ cmd: 'reset_filter' });
+      pipeline.command({ cmd: 'resetFilter' });
     } else if (k === 'b') {
-      Promise.resolve(pipeline.command({ cmd: 'estimate_bias', seconds: 2 })).catch((err: { message?: string; code?: ImuErrorCode }) => log('warn', `gyro bias: ${err.message ?? String(err)}`, err.code));
+      Promise.resolve(pipeline.command({ cmd: 'estimateBias', seconds: 2 })).catch((err: { message?: string; code?: ImuErrorCode }) => log('warn', `gyro bias: ${err.message ?? String(err)}`, err.code));
     }
   }
 }

@@ -6,6 +6,7 @@
 import { enuToCourse } from '../protocol/text-stream-parser.js';
 import type { Quat } from '../math/quat.js';
 import type { Vec3 } from '../math/vec3.js';
+import type { FlatAngles } from '../contract/ws-messages.js';
 
 const DEG = 180 / Math.PI;
 
@@ -50,8 +51,8 @@ export function courseEaLine(acc: Readonly<Vec3>): string {
 }
 
 /** `FLAT gyr acc comp`, degrees. */
-export function courseFlatLine(flat: { gyr_deg: number; acc_deg: number; comp_deg: number }): string {
-  return `FLAT ${courseFixed(flat.gyr_deg)} ${courseFixed(flat.acc_deg)} ${courseFixed(flat.comp_deg)}`;
+export function courseFlatLine(flat: FlatAngles): string {
+  return `FLAT ${courseFixed(flat.gyrDeg)} ${courseFixed(flat.accDeg)} ${courseFixed(flat.compDeg)}`;
 }
 
 /** `GYR: x y z`, deg/s, from a bias-free rate in rad/s. */

@@ -17,7 +17,7 @@ import { checkOption, ImuError, type ImuErrorCode } from '../errors.js';
 import { quatCopy, quatIntegrateGyro, type Quat } from '../math/quat.js';
 import { vec3Copy, type Vec3 } from '../math/vec3.js';
 import type { OrientationOutput, OrientationUpdate } from '../pipeline/orientation-output.js';
-import type { LogLevel } from '../server/ws-hub.js';
+import type { FlatAngles, LogLevel } from '../contract/ws-messages.js';
 import { isLoopbackHost } from '../server/http-server.js';
 import { courseAccLine, courseEaLine, courseFlatLine, courseGyrLine, courseQcLine, courseQuatLine } from './course-lines.js';
 
@@ -50,7 +50,7 @@ export interface CourseWsDeps {
   /** What the device speaks (text: relay its lines; binary: compute them). */
   stream(): 'binary' | 'text' | null;
   /** Newest flatland angles, degrees. */
-  flat(): { gyr_deg: number; acc_deg: number; comp_deg: number };
+  flat(): FlatAngles;
   log(level: LogLevel, message: string, code?: ImuErrorCode): void;
   /** Interval timer; default setInterval/clearInterval (tests drive {@link CourseWsServer.tick}). */
   setInterval?: (f: () => void, ms: number) => NodeJS.Timeout;
