@@ -14,7 +14,7 @@ import { join, resolve } from 'node:path';
 import { beforeAll, describe, expect, it, onTestFinished } from 'vitest';
 import { Pipeline, type MessageSink } from '../../server/src/pipeline/pipeline.js';
 import { SerialSource } from '../../server/src/sources/serial-source.js';
-import type { StatusMessage } from '../../server/src/pipeline/status-message.js';
+import type { StatusMessage } from '../../server/src/contract/ws-messages.js';
 import { FLAG_OVERRUN } from '../../server/src/protocol/frames.js';
 import { openPtyPair } from '../helpers/pty.js';
 import { openVirtualTeensy } from '../helpers/virtual-teensy.js';
@@ -115,14 +115,14 @@ describe('device link end to end on a pty', () => {
     )) as unknown as StatusMessage;
     expect(st.link).toMatchObject({ state: 'unsupported', protocol: 2, error: { code: 'IMU_ERR_PROTOCOL_VERSION' } });
     expect(st.link.error?.message).toMatch(/protocol 2 \(firmware 2\.0\.0\).*knows 1/);
-    expect(st.link.unsupported_device).toEqual({ protocol: 2, fw: [2, 0, 0] });
+    expect(st.link.unsupportedDevice).toEqual({ protocol: 2, fw: [2, 0, 0] });
     expect(st.device).toBeNull();
     expect(probe.orientations()).toEqual([]);
     expect(serve.output()).toMatch(/ error +device speaks protocol 2 \(firmware 2\.0\.0\); this bridge knows protocol 1: no sample is converted.*\[IMU_ERR_PROTOCOL_VERSION\]/);
     const log = probe.messages.map((m) => m.msg).find((m) => m.type === 'log' && m.code === 'IMU_ERR_PROTOCOL_VERSION');
     expect(log).toMatchObject({ level: 'error' });
     // The device command is refused with the same code, not sent into a protocol it may not share.
-    const refused = await probe.command('set_rate', { rate_hz: 200 });
+    const refused = await probe.command('setRate', { rateHz: 200 });
     expect(refused).toMatchObject({ ok: false, error: { code: 'IMU_ERR_PROTOCOL_VERSION' } });
 
     // The board is flashed with protocol-1 firmware: its info frame makes samples convert again.
@@ -140,7 +140,7 @@ describe('device link end to end on a pty', () => {
     const { p, sink, st } = await bridgeAt(relay.path);
     await until('link ready', () => st().link.state === 'ready');
     // Acks and info frames arrive twice too: the command still gets exactly one answer.
-    const r = (await p.command({ cmd: 'set_rate', rate_hz: 500 })) as { ack: { status: string }; info: { rateHz: number } };
+    const r = (await p.command({ cmd: 'setRate', rateHz: 500 })) as { ack: { status: string }; info: { rateHz: number } };
     expect(r).toMatchObject({ ack: { status: 'ok' }, info: { rateHz: 500 } });
     await until('samples', () => p.samples > 1500);
     relay.pause();
@@ -149,11 +149,11 @@ describe('device link end to end on a pty', () => {
     await until('every relayed byte read', () => st().counters.bytes === bytes.length);
     const c = st().counters;
     expect(c.resets).toBe(0);
-    expect(c.crc_errors + c.resyncs + c.bad_frames).toBe(0);
+    expect(c.crcErrors + c.resyncs + c.badFrames).toBe(0);
     expect(c.duplicates).toBe(c.samples); // every sample frame came twice; the second of each was dropped
     expect(new Set(sink.seqs).size).toBe(sink.seqs.length); // never two estimates for one seq
     expect(sink.seqs.length).toBe(p.samples);
-    expect(p.samples).toBe(c.samples - c.no_info - c.unsupported - c.i2c_errors);
+    expect(p.samples).toBe(c.samples - c.noInfo - c.unsupported - c.i2cErrors);
     // Losses the board itself reports (a loaded host) are seq gaps, never a repeat.
     const gaps = seqBreaks(sink.seqs).reduce((n, [a, b]) => n + ((b - a) & 0xffff) - 1, 0);
     expect(gaps).toBe(c.lost);
@@ -170,12 +170,12 @@ describe('device link end to end on a pty', () => {
     const { p, sink, st } = await bridgeAt(board.path);
     await until('link ready', () => st().link.state === 'ready');
     const path = await p.recorder.start('nack.dump');
-    await until('ten flagged samples', () => st().counters.i2c_errors >= 10, 20_000);
+    await until('ten flagged samples', () => st().counters.i2cErrors >= 10, 20_000);
     await p.recorder.stop();
     const c = st().counters;
     // Each flagged sample is missing from the estimates: their seq holes are the flagged ones plus the losses.
     const holes = seqBreaks(sink.seqs).reduce((n, [a, b]) => n + ((b - a) & 0xffff) - 1, 0);
-    expect(holes).toBe(c.lost + c.i2c_errors);
+    expect(holes).toBe(c.lost + c.i2cErrors);
     expect(sink.seqs.length).toBe(p.samples);
     expect(c.resets).toBe(0);
     // The device counts every failed transfer (a few hit reads that are not a sample's).
@@ -196,7 +196,7 @@ describe('device link end to end on a pty', () => {
     expect(st().counters).toMatchObject({ resets: 0, lost: 0, duplicates: 0, samples: 1036 });
     expect(seqBreaks(sink.seqs)).toEqual([]);
     expect(sink.seqs.at(-1)).toBe(499);
-    expect(st().rate_hz).toBeGreaterThan(990);
+    expect(st().rateHz).toBeGreaterThan(990);
     expect(sink.logs.filter((l) => l.code === 'IMU_ERR_DEVICE_RESET')).toEqual([]);
   }, 30_000);
 
@@ -207,7 +207,7 @@ describe('device link end to end on a pty', () => {
     for (let seq = 8; seq < 300; seq++) lines.push(sampleLine({ seq, tUs: 1000 * (65_536 + seq - 65_000) }));
     const { p, sink, st } = await playToBridge(lines);
     await until('every sample', () => p.samples === lines.length - 1);
-    expect(st().counters).toMatchObject({ resets: 0, lost: 12, overrun_flags: 1, duplicates: 0 });
+    expect(st().counters).toMatchObject({ resets: 0, lost: 12, overrunFlags: 1, duplicates: 0 });
     expect(seqBreaks(sink.seqs)).toEqual([[65_530, 7]]);
   }, 30_000);
 

@@ -62,7 +62,7 @@ describe('Object.prototype names as outside data', () => {
     const dev = await PtyDevice.open(pair.b);
     await dev.samples(0, 400, true);
     await probe.waitFor((m) => m.type === 'orientation' && (m.seq as number) >= 399, 'the last sample');
-    const st = (await probe.command('get_status')).result as { calibration: { serial: string | null; gyroBias: number[] }; counters: Record<string, number> };
+    const st = (await probe.command('getStatus')).result as { calibration: { serial: string | null; gyroBias: number[] }; counters: Record<string, number> };
     expect(st.calibration.serial).toBe(serial);
     expect(st.calibration.gyroBias).toEqual(stored ? STORED_BIAS : [0, 0, 0]);
     for (const o of probe.orientations()) expect(allFinite(o)).toBe(true);
@@ -80,18 +80,18 @@ describe('Object.prototype names as outside data', () => {
     const probe = await connectProbe(`ws://127.0.0.1:${bridge.http.port}/ws`, bridge.http.origin);
     const hello = probe.messages[0].msg as unknown as { filters: Array<{ name: string; params: object }> };
     for (const name of [...PROTO_NAMES, 'valueOf']) {
-      expect(await code(probe, 'set_filter', { name })).toMatch(/^IMU_ERR_(UNKNOWN_FILTER|BAD_MESSAGE)$/);
-      expect(await code(probe, 'set_compare', { filters: [name] })).toMatch(/^IMU_ERR_(UNKNOWN_FILTER|BAD_MESSAGE)$/);
-      expect(await code(probe, 'set_params', { filter: name, params: { beta: 0.1 } })).toMatch(/^IMU_ERR_(UNKNOWN_FILTER|BAD_MESSAGE)$/);
+      expect(await code(probe, 'setFilter', { name })).toMatch(/^IMU_ERR_(UNKNOWN_FILTER|BAD_MESSAGE)$/);
+      expect(await code(probe, 'setCompare', { filters: [name] })).toMatch(/^IMU_ERR_(UNKNOWN_FILTER|BAD_MESSAGE)$/);
+      expect(await code(probe, 'setParams', { filter: name, params: { beta: 0.1 } })).toMatch(/^IMU_ERR_(UNKNOWN_FILTER|BAD_MESSAGE)$/);
     }
     for (const f of hello.filters) {
-      expect(await code(probe, 'set_filter', { name: f.name })).toBe('ok');
+      expect(await code(probe, 'setFilter', { name: f.name })).toBe('ok');
       for (const key of PROTO_NAMES) {
         for (const value of [5, true, 'x']) {
           // Raw text: JSON.parse keeps '__proto__' as an own key, as a hostile page would send it.
           const id = `${f.name}-${key}-${String(value)}`;
           const reply = probe.waitFor((m) => m.type === 'reply' && m.id === id, id);
-          probe.ws.send(`{"type":"cmd","id":${JSON.stringify(id)},"cmd":"set_params","args":{"params":{${JSON.stringify(key)}:${JSON.stringify(value)}}}}`);
+          probe.ws.send(`{"type":"cmd","id":${JSON.stringify(id)},"cmd":"setParams","args":{"params":{${JSON.stringify(key)}:${JSON.stringify(value)}}}}`);
           const r = (await reply) as unknown as { ok: boolean; error?: { code: string } };
           expect(r.ok, id).toBe(false);
           expect(r.error!.code).toMatch(/^IMU_ERR_(BAD_OPTION|BAD_MESSAGE)$/);
@@ -100,11 +100,11 @@ describe('Object.prototype names as outside data', () => {
     }
     // Every filter selectable again with unchanged params (a persisted 'constructor' param used to make it unselectable).
     for (const f of hello.filters) {
-      const r = await probe.command('set_filter', { name: f.name });
+      const r = await probe.command('setFilter', { name: f.name });
       expect(r.ok, f.name).toBe(true);
       expect(Object.keys((r.result as { params: object }).params).sort()).toEqual(Object.keys(f.params).sort());
     }
-    expect(await code(probe, 'set_filter', { name: 'vqf' })).toBe('ok');
+    expect(await code(probe, 'setFilter', { name: 'vqf' })).toBe('ok');
     await probe.waitFor((m) => m.type === 'orientation', 'orientation');
     for (const o of probe.orientations()) expect(allFinite(o)).toBe(true);
   });
