@@ -20,6 +20,7 @@ const COMMANDS: ReadonlyArray<{ name: string; summary: string; load: () => Promi
   { name: 'record', summary: 'record raw serial bytes to a dump file', load: async () => (await import('./record-command.js')).registerRecordCommand },
   { name: 'synth', summary: 'a dataset trial as the dump our firmware would send', load: async () => (await import('./synth-command.js')).registerSynthCommand },
   { name: 'fuse', summary: 'offline fusion of a dump or trial to a CSV of quaternions', load: async () => (await import('./fuse-command.js')).registerFuseCommand },
+  { name: 'export', summary: 'every sample of a dump as CSV in SI units, with the fused orientation', load: async () => (await import('./export-command.js')).registerExportCommand },
   { name: 'eval', summary: 'score a filter on dataset trials (BROAD metric)', load: async () => (await import('./eval-command.js')).registerEvalCommand },
   { name: 'calibrate', summary: 'sensor calibration from recordings (mag, accel)', load: async () => (await import('./calibrate-command.js')).registerCalibrateCommand },
   { name: 'ports', summary: 'list serial ports, the likely Teensy marked', load: async () => (await import('./ports-command.js')).registerPortsCommand },

@@ -21,6 +21,10 @@ export interface SampleSeries {
   mag: Float64Array;
   /** `ImuSample.clip` bits per sample (0 for trials). */
   clip: Uint8Array;
+  /** Device sequence number per sample (u16 as sent), the row index for trials. */
+  seq: Int32Array;
+  /** Device flags byte per sample (protocol `flags`), 0 for trials. */
+  flags: Uint8Array;
 }
 
 /** A trial as a series; like the firmware, mag is only given on rows where it changed. */
@@ -32,6 +36,7 @@ export function seriesFromTrial(trial: Trial): SampleSeries {
   s.acc.set(trial.acc);
   const m = trial.mag;
   for (let i = 0; i < n; i++) {
+    s.seq[i] = i;
     s.dt[i] = i > 0 ? trial.t[i] - trial.t[i - 1] : 1 / trial.rateHz;
     const k = 3 * i;
     const isNew = i === 0 || m[k] !== m[k - 3] || m[k + 1] !== m[k - 2] || m[k + 2] !== m[k - 1];
@@ -58,6 +63,8 @@ export function seriesAndCountersFromDump(buf: Uint8Array): { series: SampleSeri
       s.t[n] = x.t;
       s.dt[n] = x.dt;
       s.clip[n] = x.clip ?? 0;
+      s.seq[n] = x.seq;
+      s.flags[n] = x.flags;
       const k = 3 * n;
       const m = x.mag;
       for (let c = 0; c < 3; c++) {
@@ -159,9 +166,11 @@ function grow(s: SampleSeries, n: number): SampleSeries {
   r.acc.set(s.acc.subarray(0, 3 * m));
   r.mag.set(s.mag.subarray(0, 3 * m));
   r.clip.set(s.clip.subarray(0, m));
+  r.seq.set(s.seq.subarray(0, m));
+  r.flags.set(s.flags.subarray(0, m));
   return r;
 }
 
 function alloc(n: number): SampleSeries {
-  return { n, t: new Float64Array(n), dt: new Float64Array(n), gyr: new Float64Array(3 * n), acc: new Float64Array(3 * n), mag: new Float64Array(3 * n), clip: new Uint8Array(n) };
+  return { n, t: new Float64Array(n), dt: new Float64Array(n), gyr: new Float64Array(3 * n), acc: new Float64Array(3 * n), mag: new Float64Array(3 * n), clip: new Uint8Array(n), seq: new Int32Array(n), flags: new Uint8Array(n) };
 }
