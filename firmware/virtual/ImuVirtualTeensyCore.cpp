@@ -32,6 +32,11 @@
  * off collapse into one pending interrupt (the port's flag is one bit).
  *
  * Usage: imu_virtual_teensy [--fault NAME[=VALUE]]... [--seed N] [--micros-start N] [--trace]
+ *                           [--motion-file PATH]
+ * --motion-file: a text file the board reads lines from as they are appended
+ * (checked every 20 ms); each line is a move of SimMotionControl (`pose +x`,
+ * `turn z 90`, see SimMotion.h), started when it is read. Until the first
+ * one the board turns and nods (simMotionAt).
  * Faults (also from IMU_VIRTUAL_TEENSY_FAULTS, space or comma separated):
  *   bus-stuck[=PULSES]     SDA held low at boot until PULSES SCL pulses (default 5)
  *   bus-stuck-for=SECONDS  SDA held low at boot for SECONDS, whatever is clocked
@@ -93,6 +98,7 @@ struct Options {
     uint32_t seed = 1;
     uint32_t microsStart = 0;
     bool trace = false;
+    std::string motionFile;
 };
 
 Options options;
@@ -429,12 +435,62 @@ void parseOptions(int argc, char** argv) {
             addFault(value("--fault"));
         } else if (arg.compare(0, 6, "--seed") == 0) {
             options.seed = static_cast<uint32_t>(std::strtoul(value("--seed").c_str(), nullptr, 0));
+        } else if (arg.compare(0, 13, "--motion-file") == 0) {
+            options.motionFile = value("--motion-file");
         } else if (arg.compare(0, 14, "--micros-start") == 0) {
             options.microsStart = static_cast<uint32_t>(std::strtoul(value("--micros-start").c_str(), nullptr, 0));
         } else {
             usage(("unknown option '" + arg + "'").c_str());
         }
     }
+}
+
+// ---- commanded motion (--motion-file) ----
+off_t motionFileOffset = 0;
+std::string motionLine;
+uint64_t nextMotionCheckUs = 0;
+constexpr uint64_t motionCheckUs = 20000;
+
+/** Runs the lines appended to the motion file since the last look (a file written anew is read from its start). */
+void readMotionFile() {
+    if (options.motionFile.empty() || sim == nullptr) {
+        return;
+    }
+    const uint64_t now = hostNowUs();
+    if (now < nextMotionCheckUs) {
+        return;
+    }
+    nextMotionCheckUs = now + motionCheckUs;
+    const int fd = ::open(options.motionFile.c_str(), O_RDONLY | O_NONBLOCK);
+    if (fd < 0) {
+        return;  // not written yet
+    }
+    const off_t size = ::lseek(fd, 0, SEEK_END);
+    if (size < motionFileOffset) {
+        motionFileOffset = 0;
+        motionLine.clear();
+    }
+    char buffer[512];
+    ssize_t n = 0;
+    while (size > motionFileOffset && (n = ::pread(fd, buffer, sizeof buffer, motionFileOffset)) > 0) {
+        motionFileOffset += n;
+        for (ssize_t i = 0; i < n; i++) {
+            if (buffer[i] != '\n') {
+                if (motionLine.size() < 256) {
+                    motionLine += buffer[i];
+                }
+                continue;
+            }
+            sim->advanceTo(now);
+            if (!motionLine.empty() && !sim->motion().command(motionLine.c_str(), static_cast<double>(now) * 1e-6)) {
+                std::fprintf(stderr, "imu_virtual_teensy: motion file: cannot run '%s'\n", motionLine.c_str());
+            } else if (!motionLine.empty()) {
+                trace(("motion: " + motionLine).c_str(), now);
+            }
+            motionLine.clear();
+        }
+    }
+    ::close(fd);
 }
 
 }  // namespace
@@ -681,6 +737,7 @@ int main(int argc, char** argv) {
     setup();
     for (;;) {
         service();
+        readMotionFile();
         deliverQueuedEdge();
         loop();
         // The real loop spins; here the host sleeps until a host byte arrives

@@ -198,7 +198,7 @@ void SimMpu9250::runTo(uint64_t tUs) {
 }
 
 void SimMpu9250::takeMpuSample(uint64_t tUs) {
-    const SimMotionSample m = simMotionAt(motion_, static_cast<double>(tUs) * 1e-6);
+    const SimMotionSample m = motion_.at(static_cast<double>(tUs) * 1e-6);
     const double accelFsG = 2 << ((mpu_[rAccelConfig] >> 3) & 3);
     const double gyroFsDps = 250 << ((mpu_[rGyroConfig] >> 3) & 3);
     const double accelNoise = accelNoiseGPerRootHz * std::sqrt(accelBandwidthHz[mpu_[rAccelConfig2] & 7] * 1.5708);
@@ -362,7 +362,7 @@ uint8_t SimMpu9250::magRead(uint8_t reg) {
 }
 
 void SimMpu9250::magMeasure(uint64_t tUs) {
-    const SimMotionSample m = simMotionAt(motion_, static_cast<double>(tUs) * 1e-6);
+    const SimMotionSample m = motion_.at(static_cast<double>(tUs) * 1e-6);
     // AK8963 axes from the MPU's (RM §9.1 / PS Figure 4): x_ak = y_mpu, y_ak = x_mpu, z_ak = -z_mpu.
     const double field[3] = {m.magUt[1], m.magUt[0], -m.magUt[2]};
     const bool bits16 = ak_[aCntl1] & 0x10;

@@ -73,6 +73,9 @@ public:
     /** A rising SCL edge clocked by the master on the pins. */
     void onSclRise();
 
+    /** The motion the sensors feel (commanded moves: the board's --motion-file). */
+    SimMotionControl& motion() { return motion_; }
+
     /** Register values, for tracing. */
     uint8_t mpuRegister(uint8_t reg) const { return mpu_[reg & 0x7F]; }
 
@@ -92,7 +95,7 @@ private:
     double gaussian();
 
     SimFaults faults_;
-    SimMotionSettings motion_ = simMotionDefaultSettings;
+    SimMotionControl motion_{simMotionDefaultSettings};
     uint64_t nowUs_ = 0;
     uint64_t nextSampleNs_ = 0;
     size_t nextResetIndex_ = 0;

@@ -27,6 +27,11 @@ export interface VirtualTeensyOptions {
   seed?: number;
   /** micros() at power-up (to cross its 2^32 wrap early); default 0. */
   microsStart?: number;
+  /**
+   * A text file the board reads moves from as lines are appended (`pose +x`, `turn z 90`:
+   * firmware/virtual/SimMotion.h); until the first one it turns and nods. Default none.
+   */
+  motionFile?: string;
   /** Path of the pty link; default a fresh one in the OS temp folder. */
   linkPath?: string;
   /** How long to wait for socat, ms; default 5000. */
@@ -142,7 +147,11 @@ export async function startVirtualTeensy(options: VirtualTeensyOptions = {}): Pr
     });
   }
   const link = options.linkPath ?? join(tmpdir(), `imu-virtual-teensy-${process.pid}-${++counter}`);
+  if (options.motionFile !== undefined && !SAFE_PATH.test(options.motionFile)) {
+    throw new ImuError('IMU_ERR_BAD_OPTION', `option 'motionFile': '${options.motionFile}' has characters socat cannot take`, { option: 'motionFile' });
+  }
   const args = [
+    ...(options.motionFile !== undefined ? [`--motion-file=${options.motionFile}`] : []),
     ...faults.map((f) => `--fault=${f}`),
     `--seed=${options.seed ?? 1}`,
     `--micros-start=${options.microsStart ?? 0}`,
