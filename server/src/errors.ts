@@ -42,7 +42,9 @@ export type ImuErrorCode =
   // Page-side (web/js/ws-client.js): a command could not reach the bridge or got no reply.
   | 'IMU_ERR_DISCONNECTED'
   | 'IMU_ERR_TIMEOUT'
-  | 'IMU_ERR_VIRTUAL_TEENSY';
+  | 'IMU_ERR_VIRTUAL_TEENSY'
+  // imu-bridge doctor: a check failed (the report says which and what to do).
+  | 'IMU_ERR_DOCTOR';
 
 /** An Error with a stable `code` and optional structured details. */
 export class ImuError extends Error {

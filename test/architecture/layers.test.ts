@@ -25,7 +25,7 @@ export const LAYERS: readonly (readonly string[])[] = [
   ['contract'],
   ['sources'],
   ['pipeline'],
-  ['outputs'],
+  ['outputs', 'doctor'],
   ['api', 'server'],
   ['cli'],
   ['index'],
