@@ -23,6 +23,7 @@ const COMMANDS: ReadonlyArray<{ name: string; summary: string; load: () => Promi
   { name: 'export', summary: 'every sample of a dump as CSV in SI units, with the fused orientation', load: async () => (await import('./export-command.js')).registerExportCommand },
   { name: 'eval', summary: 'score a filter on dataset trials (BROAD metric)', load: async () => (await import('./eval-command.js')).registerEvalCommand },
   { name: 'calibrate', summary: 'sensor calibration from recordings (mag, accel)', load: async () => (await import('./calibrate-command.js')).registerCalibrateCommand },
+  { name: 'doctor', summary: 'check a board on the desk: port, firmware, rate, loss, sensors in a few poses', load: async () => (await import('./doctor-command.js')).registerDoctorCommand },
   { name: 'ports', summary: 'list serial ports, the likely Teensy marked', load: async () => (await import('./ports-command.js')).registerPortsCommand },
 ];
 
