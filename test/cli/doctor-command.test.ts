@@ -2,16 +2,20 @@
  * `imu-bridge doctor` end to end against the virtual Teensy (the firmware's real core and a
  * simulated MPU-9250/AK8963 behind a socat pty): a healthy board walked through every pose (the
  * test moves the simulated board when the doctor asks, through the board's --motion-file), a board
- * with INT not wired and an MPU-6500 die, and a board whose I2C bus stays stuck (exit code 1).
+ * with INT not wired and an MPU-6500 die, a board whose I2C bus stays stuck (exit code 1), and a
+ * course board (the course firmware emulator on a pty pair).
  */
 import { EventEmitter } from 'node:events';
 import { appendFileSync, mkdtempSync, rmSync, writeFileSync } from 'node:fs';
 import { tmpdir } from 'node:os';
 import { join } from 'node:path';
-import { afterAll, describe, expect, it } from 'vitest';
-import { EXIT_OK, EXIT_RUNTIME, runCli } from '../../server/src/cli/main.js';
+import { afterAll, describe, expect, it, onTestFinished } from 'vitest';
+import { EXIT_OK, EXIT_RUNTIME, EXIT_USAGE, runCli } from '../../server/src/cli/main.js';
 import type { KeyInput } from '../../server/src/cli/cli-io.js';
 import { openVirtualTeensy } from '../helpers/virtual-teensy.js';
+import { CourseBoardPty } from '../helpers/course-board-pty.js';
+import { OrientationFirmware } from '../helpers/course-firmware.js';
+import { openPtyPair } from '../helpers/pty.js';
 import { bufferIo } from './helpers.js';
 
 interface JsonCheck {
@@ -121,4 +125,23 @@ describe('imu-bridge doctor against the virtual Teensy', () => {
     expect(io.stdout).toContain('check SDA (pin 18) / SCL (pin 19)');
     expect(io.stderr).toContain('error IMU_ERR_DOCTOR: 2 checks failed: imu-setup, rate');
   }, 60_000);
+
+  it("identifies a course board (its text stream) and checks what its own lines say", async () => {
+    const pair = await openPtyPair();
+    const board = await CourseBoardPty.open(pair.b, new OrientationFirmware());
+    onTestFinished(() => board.close());
+    const io = bufferIo();
+    const code = await runCli(['doctor', '--port', pair.a, '--seconds', '2', '--json'], io);
+    const c = checks(io.stdout);
+    expect(code, io.stdout + io.stderr).toBe(EXIT_OK);
+    expect(c.get('firmware')?.figure).toContain('course IMU firmware (text stream)');
+    expect(c.get('gyro-bias')?.figure).toContain("the board's GYR_BIAS line");
+    for (const id of ['loss', 'mag-field', 'poses']) expect(c.get(id)?.status).toBe('skip');
+  }, 60_000);
+
+  it('refuses a bad --seconds before touching any port', async () => {
+    const io = bufferIo();
+    expect(await runCli(['doctor', '--seconds', '0'], io)).toBe(EXIT_USAGE);
+    expect(io.stderr).toContain("option '--seconds': expected a number in 0.5..600, got '0'");
+  });
 });
