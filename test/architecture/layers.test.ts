@@ -17,7 +17,7 @@ const SRC = join(ROOT, 'server', 'src');
  * own name (errors.ts → `errors`), a folder is its name.
  */
 export const LAYERS: readonly (readonly string[])[] = [
-  ['errors', 'clock', 'make-dir'],
+  ['errors', 'clock', 'make-dir', 'loopback-host'],
   ['math', 'package-info'],
   ['sample'],
   ['protocol'],
@@ -30,12 +30,6 @@ export const LAYERS: readonly (readonly string[])[] = [
   ['cli'],
   ['index'],
 ];
-
-/** Imports that run the wrong way today and are being removed. */
-const PENDING: ReadonlySet<string> = new Set([
-  // The course endpoint takes the loopback test from server/.
-  'outputs/course-ws.ts -> server/http-server.ts',
-]);
 
 function sourceFiles(): string[] {
   return readdirSync(SRC, { recursive: true, withFileTypes: true })
@@ -81,8 +75,7 @@ describe('layering of server/src', () => {
         const to = groupOf(dep);
         if (from === to) continue;
         if (rankOf(to) < rankOf(from)) continue;
-        const edge = `${file} -> ${dep}`;
-        if (!PENDING.has(edge)) upward.push(`${edge} (${from} may not import ${to})`);
+        upward.push(`${file} -> ${dep} (${from} may not import ${to})`);
       }
     }
     expect(upward).toEqual([]);

@@ -100,8 +100,29 @@ describe('Pipeline', () => {
     expect(Object.keys(last.compare as object)).toEqual(['vqf']);
     expect((last.qPred as number[]).length).toBe(4);
     expect(() => p.command({ cmd: 'replayPause' })).toThrow(expect.objectContaining({ code: 'IMU_ERR_BAD_OPTION' }));
+    expect(p.status().replay).toBeNull();
     expect(() => p.command({ cmd: 'setFilter', name: 'nope' })).toThrow(expect.objectContaining({ code: 'IMU_ERR_UNKNOWN_FILTER' }));
     expect(p.status().filter.name).toBe('madgwick');
+  });
+
+  it('replay commands reach any source offering the replay capability, and status.replay is its position', async () => {
+    const calls: string[] = [];
+    const state = { paused: false, speed: 1, positionS: 1.5, durationS: 10 };
+    const src = Object.assign(new FakeSource(), {
+      replay: {
+        pause: () => (calls.push('pause'), (state.paused = true)),
+        resume: () => (calls.push('resume'), (state.paused = false)),
+        setSpeed: (x: number) => (calls.push(`speed ${x}`), (state.speed = x)),
+        position: () => ({ ...state }),
+      },
+    });
+    p = new Pipeline(src, { recordDir: mkdtempSync(join(tmpdir(), 'imu-pl-')) });
+    p.start(new Sink());
+    expect(p.status().replay).toEqual(state);
+    expect(p.command({ cmd: 'replayPause' })).toEqual({ ...state, paused: true });
+    expect(p.command({ cmd: 'replaySpeed', speed: 2 })).toEqual({ ...state, paused: true, speed: 2 });
+    expect(p.command({ cmd: 'replayResume' })).toEqual({ ...state, paused: false, speed: 2 });
+    expect(calls).toEqual(['pause', 'speed 2', 'resume']);
   });
 
   it('counts garbage and a device reset, and keeps running', async () => {

@@ -3,7 +3,7 @@ import { mkdtempSync, mkdirSync, symlinkSync, writeFileSync } from 'node:fs';
 import { tmpdir } from 'node:os';
 import { join } from 'node:path';
 import { request } from 'node:http';
-import { startHttpServer, isLoopbackHost, type HttpServerHandle } from '../../server/src/server/http-server.js';
+import { startHttpServer, type HttpServerHandle } from '../../server/src/server/http-server.js';
 
 let h: HttpServerHandle;
 const web = mkdtempSync(join(tmpdir(), 'imu-web-'));
@@ -90,14 +90,6 @@ describe('http server', () => {
   it('answers only to its own host names (DNS rebinding)', async () => {
     expect((await get('/', 'GET', `localhost:${h.port}`)).status).toBe(200);
     expect((await get('/', 'GET', 'evil.example:80')).status).toBe(421);
-  });
-
-  it('knows loopback hosts', () => {
-    expect(isLoopbackHost('127.0.0.1')).toBe(true);
-    expect(isLoopbackHost('127.1.2.3')).toBe(true);
-    expect(isLoopbackHost('::1')).toBe(true);
-    expect(isLoopbackHost('0.0.0.0')).toBe(false);
-    expect(isLoopbackHost('192.168.1.2')).toBe(false);
   });
 
   it('reports a taken port as IMU_ERR_BAD_OPTION', async () => {

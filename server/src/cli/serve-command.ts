@@ -10,7 +10,7 @@ import { SyntheticSource } from '../sources/synthetic-source.js';
 import { startVirtualTeensy } from '../sources/virtual-teensy.js';
 import { findTeensy, listPorts } from '../sources/port-finder.js';
 import { DEFAULT_FILTER_NAME, listFilters } from '../fusion/filter-registry.js';
-import { isLoopbackHost } from '../server/http-server.js';
+import { isLoopbackHost } from '../loopback-host.js';
 import { startBridge } from '../server/bridge.js';
 import { PACKAGE_ROOT, packagePath } from '../package-info.js';
 import { vrViewUrls } from '../server/vr-link.js';

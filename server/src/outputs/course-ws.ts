@@ -18,7 +18,7 @@ import { quatCopy, quatIntegrateGyro, type Quat } from '../math/quat.js';
 import { vec3Copy, type Vec3 } from '../math/vec3.js';
 import type { OrientationOutput, OrientationUpdate } from '../pipeline/orientation-output.js';
 import type { FlatAngles, LogLevel } from '../contract/ws-messages.js';
-import { isLoopbackHost } from '../server/http-server.js';
+import { isLoopbackHost } from '../loopback-host.js';
 import { courseAccLine, courseEaLine, courseFlatLine, courseGyrLine, courseQcLine, courseQuatLine } from './course-lines.js';
 
 /** The port the course's pages connect to (`ws://localhost:8081`). */

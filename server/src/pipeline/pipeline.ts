@@ -8,7 +8,7 @@ import type { Vec3 } from '../math/vec3.js';
 import { DampedAccelerationPredictor, predictOrientation } from '../fusion/predictor.js';
 import type { ImuSample } from '../sample.js';
 import { PACKAGE_VERSION } from '../package-info.js';
-import type { ByteSource, SourceStatus } from '../sources/byte-source.js';
+import type { ByteSource, ReplayControl, SourceStatus } from '../sources/byte-source.js';
 import { DEFAULT_FILTER_NAME, listFilters } from '../fusion/filter-registry.js';
 import type { InfoFrame } from '../protocol/frames.js';
 import { PROTOCOL_VERSION } from '../contract/ws-messages.js';
@@ -22,7 +22,6 @@ import { LogThrottle } from './log-throttle.js';
 import { PlotDecimator } from './plot-decimator.js';
 import { RateMeter } from './rate-meter.js';
 import { Recorder } from './recorder.js';
-import { asReplayControl } from './replay-control.js';
 import { buildStatus } from './status-message.js';
 import { CalibrationStage } from './calibration-stage.js';
 import { describeParams } from './filter-param-specs.js';
@@ -246,7 +245,7 @@ export class Pipeline {
 
   /** The current `status` message. */
   status(): StatusMessage {
-    const replay = asReplayControl(this.source);
+    const replay = this.source.replay;
     return buildStatus({
       source: this.source.status(),
       stream: this.session.stream,
@@ -256,7 +255,7 @@ export class Pipeline {
       droppedMessages: this.sink?.droppedMessages ?? 0,
       clients: this.sink?.clientCount ?? 0,
       recording: this.recorder.state(),
-      replay: replay ? replay.replayState() : null,
+      replay: replay ? replay.position() : null,
       filter: { name: this.bank.mainName, params: this.bank.mainParams() as ParamValues },
       predict: { ...this.predict },
       calibration: this.calibration.status(),
@@ -306,15 +305,15 @@ export class Pipeline {
       case 'replayPause':
         this.replay(c.cmd).pause();
         this.pushStatus();
-        return this.replay(c.cmd).replayState();
+        return this.replay(c.cmd).position();
       case 'replayResume':
         this.replay(c.cmd).resume();
         this.pushStatus();
-        return this.replay(c.cmd).replayState();
+        return this.replay(c.cmd).position();
       case 'replaySpeed':
         this.replay(c.cmd).setSpeed(c.speed);
         this.pushStatus();
-        return this.replay(c.cmd).replayState();
+        return this.replay(c.cmd).position();
       case 'estimateBias':
         this.log('info', `hold still: measuring the gyro bias for ${c.seconds} s`);
         return this.calibration.estimateBias(c.seconds as number /* the parser fills the default */).then((bias) => {
@@ -357,9 +356,9 @@ export class Pipeline {
     });
   }
 
-  private replay(cmd: string): NonNullable<ReturnType<typeof asReplayControl>> {
-    const r = asReplayControl(this.source);
-    if (r === null) throw new ImuError('IMU_ERR_BAD_OPTION', `${cmd}: the source is ${this.source.kind}, not a replay`, { option: 'cmd' });
+  private replay(cmd: string): ReplayControl {
+    const r = this.source.replay;
+    if (r === undefined) throw new ImuError('IMU_ERR_BAD_OPTION', `${cmd}: the source is ${this.source.kind}, not a replay`, { option: 'cmd' });
     return r;
   }
 

@@ -8,6 +8,7 @@ import { ImuError } from '../errors.js';
 import { dependencyDir, packagePath } from '../package-info.js';
 import { mimeTypeFor, resolveStaticFile, type StaticMount } from './static-files.js';
 import { importMapHashes, securityHeaders, type CspRelax } from './security-headers.js';
+import { isLoopbackHost } from '../loopback-host.js';
 
 /** Where the served files live. */
 export interface HttpServerOptions {
@@ -54,11 +55,6 @@ export function hasAccessToken(req: IncomingMessage, token: string): boolean {
 /** A new access token: 128 random bits, URL-safe. */
 export function newAccessToken(): string {
   return randomBytes(16).toString('base64url');
-}
-
-/** True for 127.0.0.0/8, ::1 and localhost. */
-export function isLoopbackHost(host: string): boolean {
-  return host === 'localhost' || host === '::1' || host === '[::1]' || /^127\.\d+\.\d+\.\d+$/.test(host);
 }
 
 function formatHost(host: string): string {

@@ -4,7 +4,7 @@
  * shows as a QR code.
  */
 import { networkInterfaces } from 'node:os';
-import { isLoopbackHost } from './http-server.js';
+import { isLoopbackHost } from '../loopback-host.js';
 import { qrSvg, qrSymbol } from './qr-code.js';
 
 /** The VR view's path and its phone preset (stereo with lens pre-distortion). */

@@ -10,7 +10,8 @@ import { MAX_MESSAGE_BYTES, type AnyCommandResult, type Command, type CommandId,
 import { parseClientMessage } from '../contract/parse-command.js';
 import { TokenBucket } from './token-bucket.js';
 import type { HttpServerHandle } from './http-server.js';
-import { hasAccessToken, isLoopbackHost } from './http-server.js';
+import { isLoopbackHost } from '../loopback-host.js';
+import { hasAccessToken } from './http-server.js';
 
 /** Least time between two log lines about refused upgrades of one kind, ms. */
 const REFUSED_LOG_MS = 5000;

@@ -4,6 +4,7 @@
  * them; they never decode, buffer without bound or throw for I/O problems.
  */
 import type { EventEmitter } from 'node:events';
+import type { ReplayState } from '../contract/ws-messages.js';
 
 /** Where the bytes come from. */
 export type SourceKind = 'serial' | 'replay' | 'simulate';
@@ -26,6 +27,18 @@ export interface SourceStatus {
   reconnects: number;
 }
 
+/** Controls of a source that plays a recording: a capability ({@link ByteSource.replay}), not a class to test for. */
+export interface ReplayControl {
+  /** Freezes playback. */
+  pause(): void;
+  /** Continues after `pause`. */
+  resume(): void;
+  /** Play speed factor, 0.1..10; throws `IMU_ERR_BAD_OPTION` outside. */
+  setSpeed(speed: number): void;
+  /** Where the replay is (`status.replay`), times in s. */
+  position(): ReplayState;
+}
+
 /**
  * A stream of device bytes. Events: `'data'` (chunk: Buffer), `'status'` (SourceStatus, on every
  * change), `'end'` (a replay finished and does not loop), `'loop'` (a looping replay starts over:
@@ -40,6 +53,8 @@ export interface ByteSource extends EventEmitter {
   /** Host-to-device command bytes; false when not open (or the device cannot take them). */
   write(data: Buffer): boolean;
   status(): SourceStatus;
+  /** Pause, resume and speed, on a source that plays a recording; absent on a live one. */
+  readonly replay?: ReplayControl;
 }
 
 /**

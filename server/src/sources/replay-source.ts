@@ -9,7 +9,8 @@ import { EventEmitter } from 'node:events';
 import { readFile } from 'node:fs/promises';
 import { basename } from 'node:path';
 import { checkOption } from '../errors.js';
-import type { ByteSource, SourceState, SourceStatus } from './byte-source.js';
+import type { ReplayState } from '../contract/ws-messages.js';
+import type { ByteSource, ReplayControl, SourceState, SourceStatus } from './byte-source.js';
 import { scheduleDump, type DumpFormat, type DumpSchedule } from './dump-schedule.js';
 import { checkSpeed, Pacer } from './pacer.js';
 import { systemClock, type Clock } from '../clock.js';
@@ -39,19 +40,11 @@ export const DEFAULT_REPLAY_SOURCE_OPTIONS: Readonly<Omit<ReplaySourceOptions, '
   clock: systemClock,
 });
 
-/** Where a replay is (the WebSocket `status.replay` object). */
-export interface ReplayPosition {
-  /** Play time within the dump, s. */
-  positionS: number;
-  /** Play time of the last unit, s. */
-  durationS: number;
-  paused: boolean;
-  speed: number;
-}
-
 /** A dump file as a byte source. */
-export class ReplaySource extends EventEmitter implements ByteSource {
+export class ReplaySource extends EventEmitter implements ByteSource, ReplayControl {
   readonly kind = 'replay' as const;
+  /** Its own controls: the page's pause, resume and speed reach it through this capability. */
+  readonly replay: ReplayControl = this;
   private readonly options: ReplaySourceOptions;
   private readonly pacer: Pacer;
   private current: SourceStatus;
@@ -125,8 +118,8 @@ export class ReplaySource extends EventEmitter implements ByteSource {
     this.pacer.setSpeed(speed);
   }
 
-  /** Play position for status messages. */
-  position(): ReplayPosition {
+  /** Play position for status messages (positionS within the dump, durationS of the last unit, s). */
+  position(): ReplayState {
     const duration = this.schedule?.duration ?? 0;
     const pos = this.schedule === null ? 0 : Math.min(duration, Math.max(0, this.pacer.mediaTime() - this.passStart));
     return { positionS: pos, durationS: duration, paused: this.pacer.isPaused(), speed: this.pacer.getSpeed() };
