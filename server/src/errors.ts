@@ -39,6 +39,11 @@ export type ImuErrorCode =
   | 'IMU_ERR_DEVICE_NO_REPLY'
   | 'IMU_ERR_DEVICE_REFUSED'
   | 'IMU_ERR_TOKEN'
+  // Hostile and buggy inputs (issue 10): implausible measurements, filter state, client limits.
+  | 'IMU_ERR_BIAS_IMPLAUSIBLE'
+  | 'IMU_ERR_INFO_OUT_OF_SPEC'
+  | 'IMU_ERR_FILTER_RESET'
+  | 'IMU_ERR_TOO_MANY_CLIENTS'
   // Page-side (web/js/ws-client.js): a command could not reach the bridge or got no reply.
   | 'IMU_ERR_DISCONNECTED'
   | 'IMU_ERR_TIMEOUT'

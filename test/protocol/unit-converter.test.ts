@@ -99,21 +99,35 @@ describe('UnitConverter', () => {
     expect(warnings).toEqual([]);
   });
 
-  it('rejects an info frame with impossible ranges (IMU_ERR_BAD_VALUE) and keeps the previous one', () => {
+  it('refuses an info frame with impossible or out-of-spec ranges and rates (IMU_ERR_INFO_OUT_OF_SPEC) and keeps the previous one', () => {
     const { conv, warnings } = converter();
     expect(conv.setInfo(makeInfo({ rateHz: 0 }))).toBe(false);
     expect(conv.info).toBeNull();
-    conv.setInfo(makeInfo());
-    expect(conv.setInfo(makeInfo({ gyroFsDps: 0 }))).toBe(false);
-    expect(conv.info!.gyroFsDps).toBe(2000);
-    expect(warnings.map((w) => w.code)).toEqual(['IMU_ERR_BAD_VALUE', 'IMU_ERR_BAD_VALUE']);
-  });
-
-  it('rejects non-finite results with IMU_ERR_BAD_VALUE', () => {
-    const { conv, warnings } = converter();
-    conv.setInfo(makeInfo({ accelFsG: Infinity }));
+    // Nothing is converted with a refused frame: samples wait for a valid one.
     expect(conv.convert(makeSample(0))).toBeNull();
-    expect(warnings.map((w) => w.code)).toEqual(['IMU_ERR_BAD_VALUE']);
+    conv.setInfo(makeInfo());
+    const good = conv.convert(makeSample(1))!;
+    for (const bad of [
+      { gyroFsDps: 0 },
+      { gyroFsDps: 300 },
+      { accelFsG: 3 },
+      { accelFsG: Infinity },
+      { rateHz: 9999 },
+      { rateHz: 3 },
+      { rateHz: 1000.5 },
+      { magRateHz: 50 },
+    ]) {
+      expect(conv.setInfo(makeInfo(bad)), JSON.stringify(bad)).toBe(false);
+      expect(conv.info).toMatchObject({ gyroFsDps: 2000, accelFsG: makeInfo().accelFsG, rateHz: makeInfo().rateHz });
+    }
+    // Converted with the previous, valid configuration.
+    const next = conv.convert(makeSample(1))!;
+    expect(next.acc).toEqual(good.acc);
+    expect(next.gyr).toEqual(good.gyr);
+    expect(warnings.filter((w) => w.code === 'IMU_ERR_INFO_OUT_OF_SPEC')).toHaveLength(9);
+    expect(warnings.find((w) => w.message.includes('±3 g'))?.message).toMatch(/not one of 2, 4, 8, 16/);
+    expect(warnings.find((w) => w.message.includes('9999'))?.message).toMatch(/outside 4\.\.1000 Hz/);
+    expect(conv.counters.bad_values).toBe(9);
   });
 
   it('convertInto writes into the caller sample without allocating new vectors', () => {

@@ -5,7 +5,7 @@
  */
 import { ImuError, type ImuErrorCode } from '../errors.js';
 import type { Vec3 } from '../math/vec3.js';
-import type { ImuSample } from '../sample.js';
+import { CLIP_GYR, type ImuSample } from '../sample.js';
 import { applyCalibration, IDENTITY_CALIBRATION, type DeviceCalibration } from '../calibration/calibration.js';
 import type { CalibrationStore } from '../calibration/calibration-store.js';
 import { StartupGyroBias } from '../calibration/gyro-bias.js';
@@ -53,6 +53,8 @@ export class CalibrationStage {
   private cal: DeviceCalibration = cloneCal(IDENTITY_CALIBRATION);
   private serial: string | null = null;
   private startup: StartupGyroBias | null;
+  /** Reason of the last refused start-up window (logged once per reason). */
+  private startupRefused: string | null = null;
   private request: BiasRequest | null = null;
   private magPoints: Float64Array | null = null;
   private magCount = 0;
@@ -130,7 +132,8 @@ export class CalibrationStage {
       gyroBias: [...this.cal.gyroBias],
       magOffset: [...this.cal.magOffset],
       magSoftIron: this.cal.magSoftIron.map((r) => [...r]),
-      startupBias: this.startup?.getStatus() ?? 'off',
+      // A refused window (no plausible bias) shows as moving; the log line says why.
+      startupBias: startupStatus(this.startup),
       magCalPoints: this.magPoints !== null ? this.magCount : null,
       magCalCoverage: this.magPoints !== null ? this.liveCoverage(this.magPoints) : null,
       // The identity's epoch date is a placeholder, not a time anything was calibrated.
@@ -169,8 +172,16 @@ export class CalibrationStage {
   }
 
   private feedStartup(s: ImuSample): void {
-    const st = this.startup!.update(s.gyr, s.acc, s.dt);
+    const st = this.startup!.update(s.gyr, s.acc, s.dt, s.mag, isGyroClipped(s));
+    if (st === 'refused') {
+      // Said once per reason until a bias is taken: a steady rotation would refuse every window.
+      const r = this.startup!.getRefusal()!;
+      if (r.reason !== this.startupRefused) this.log('warn', `start-up gyro bias not taken: ${r.message}; the previous bias stays`, 'IMU_ERR_BIAS_IMPLAUSIBLE');
+      this.startupRefused = r.reason;
+      return;
+    }
     if (st !== 'done') return;
+    this.startupRefused = null;
     const bias = this.startup!.getBias()!;
     this.startup = null;
     this.setBias(bias);
@@ -179,12 +190,19 @@ export class CalibrationStage {
 
   private feedRequest(s: ImuSample): void {
     const r = this.request!;
-    const st = r.est.update(s.gyr, s.acc, s.dt);
+    const st = r.est.update(s.gyr, s.acc, s.dt, s.mag, isGyroClipped(s));
     if (st === 'collecting') return;
     clearTimeout(r.timer);
     this.request = null;
     if (st === 'moving') {
       r.reject(new ImuError('IMU_ERR_CALIBRATION', 'estimate_bias: motion seen, hold the device still and try again'));
+      return;
+    }
+    if (st === 'refused') {
+      const why = r.est.getRefusal()!;
+      const err = new ImuError('IMU_ERR_BIAS_IMPLAUSIBLE', `estimate_bias: ${why.message}; the previous bias stays`, { reason: why.reason, rate: why.rate });
+      this.log('warn', err.message, err.code);
+      r.reject(err);
       return;
     }
     const bias = r.est.getBias()!;
@@ -209,6 +227,16 @@ export class CalibrationStage {
       return false;
     }
   }
+}
+
+function startupStatus(est: StartupGyroBias | null): CalibrationStatus['startupBias'] {
+  if (est === null) return 'off';
+  const st = est.getStatus();
+  return st === 'refused' ? 'moving' : st;
+}
+
+function isGyroClipped(s: ImuSample): boolean {
+  return s.clip !== undefined && (s.clip & CLIP_GYR) !== 0;
 }
 
 function cloneCal(c: Readonly<DeviceCalibration>): DeviceCalibration {

@@ -98,7 +98,48 @@ const POSE_LINES = new Map<string, { min: number; max: number }>([
   ['PD', { min: 1, max: 16 }],
 ]);
 
-/** Parses one line (no terminator); 'unknown' or 'malformed' when it is not a record. */
+/**
+ * Largest magnitude accepted per kind of value; a line beyond is 'malformed' (counted, dropped), so
+ * no absurd number (1e300, a quaternion no renormalisation can rescue) reaches the filters' place on
+ * the page. From the stream description: ±2000 °/s and ±16 g full scale, angles from asin/atan2.
+ */
+const LIMITS = Object.freeze({
+  /** Quaternion norm before renormalising: the firmware prints unit quaternions to 3 decimals. */
+  quatNormMin: 0.5,
+  quatNormMax: 2,
+  /** EA and BS angles, degrees (asin ±90, atan2 ±180, with margin). */
+  angleDeg: 360,
+  /** FLAT roll angles, degrees: the gyro-only one integrates without wrapping (a spinning board), so only absurd is refused. */
+  flatDeg: 1e6,
+  /** GYR: and GYR_BIAS:, °/s: full scale ±2000 plus a bias. */
+  rateDps: 4000,
+  /** ACC: and ACC_BIAS:, m/s²: full scale ±16 g ≈ 157 m/s² with margin. */
+  accMs2: 200,
+  /** Variances, reads per second, pulse counts, positions: non-absurd magnitudes only. */
+  other: 1e9,
+});
+
+function within(v: readonly number[], limit: number): boolean {
+  for (const x of v) if (!(Math.abs(x) <= limit)) return false;
+  return true;
+}
+
+/** A course quaternion whose norm renormalising can trust. */
+function plausibleQuat(v: readonly number[]): boolean {
+  const n = Math.hypot(v[0], v[1], v[2], v[3]);
+  return n >= LIMITS.quatNormMin && n <= LIMITS.quatNormMax;
+}
+
+/** Limit of each mode-0 INFO line's values. */
+const INFO_LIMITS = new Map<string, number>([
+  ['nReads/sec', LIMITS.other],
+  ['GYR_BIAS', LIMITS.rateDps],
+  ['GYR_VAR', LIMITS.other],
+  ['ACC_BIAS', LIMITS.accMs2],
+  ['ACC_VAR', LIMITS.other],
+]);
+
+/** Parses one line (no terminator); 'unknown' or 'malformed' (also for a value beyond {@link LIMITS}) when it is not a record. */
 export function parseCourseLine(line: string): TextRecord | 'unknown' | 'malformed' {
   const f = line.trim().split(/\s+/);
   const head = f[0];
@@ -116,38 +157,41 @@ export function parseCourseLine(line: string): TextRecord | 'unknown' | 'malform
     case 'QC':
     case 'QG': {
       const v = nums(4);
-      // A zero quaternion has no orientation to renormalise to.
-      if (!v || (v[0] === 0 && v[1] === 0 && v[2] === 0 && v[3] === 0)) return 'malformed';
+      // A zero (or absurd) quaternion has no orientation to renormalise to.
+      if (!v || !plausibleQuat(v)) return 'malformed';
       const q = quatNormalize([v[0], v[1], v[2], v[3]]);
       return { kind: 'quat', source: head, q, qEnu: courseToEnu(q) };
     }
     case 'EA': {
       const v = nums(3);
-      return v ? { kind: 'euler', pitchDeg: v[0], yawDeg: v[1], rollDeg: v[2] } : 'malformed';
+      return v && within(v, LIMITS.angleDeg) ? { kind: 'euler', pitchDeg: v[0], yawDeg: v[1], rollDeg: v[2] } : 'malformed';
     }
     case 'GYR:': {
       const v = nums(3);
-      return v ? { kind: 'gyr', gyr: [v[0] * DEG, v[1] * DEG, v[2] * DEG] } : 'malformed';
+      return v && within(v, LIMITS.rateDps) ? { kind: 'gyr', gyr: [v[0] * DEG, v[1] * DEG, v[2] * DEG] } : 'malformed';
     }
     case 'ACC:': {
       const v = nums(3);
-      return v ? { kind: 'acc', acc: [v[0], v[1], v[2]] } : 'malformed';
+      return v && within(v, LIMITS.accMs2) ? { kind: 'acc', acc: [v[0], v[1], v[2]] } : 'malformed';
     }
     case 'FLAT': {
       const v = nums(3);
-      return v ? { kind: 'flat', gyrDeg: v[0], accDeg: v[1], compDeg: v[2] } : 'malformed';
+      return v && within(v, LIMITS.flatDeg) ? { kind: 'flat', gyrDeg: v[0], accDeg: v[1], compDeg: v[2] } : 'malformed';
     }
     default: {
       const info = INFO_NAMES.get(head);
       if (info) {
         const v = nums(info.n);
-        return v ? { kind: 'info', name: info.name, values: v } : 'malformed';
+        return v && within(v, INFO_LIMITS.get(info.name)!) ? { kind: 'info', name: info.name, values: v } : 'malformed';
       }
       const pose = POSE_LINES.get(head);
       if (pose) {
         const n = f.length - 1;
         const v = n >= pose.min && n <= pose.max ? nums(n) : null;
-        return v ? { kind: 'pose', name: head as PoseLineName, values: v } : 'malformed';
+        if (v === null || !within(v, LIMITS.other)) return 'malformed';
+        if (head === 'QH' && !plausibleQuat(v)) return 'malformed';
+        if (head === 'BS' && !within(v, LIMITS.angleDeg)) return 'malformed';
+        return { kind: 'pose', name: head as PoseLineName, values: v };
       }
       const text = line.trim();
       if (text === 'Measuring bias') return { kind: 'message', text, level: 'info' };

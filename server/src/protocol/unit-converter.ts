@@ -20,6 +20,10 @@ import type { Vec3 } from '../math/vec3.js';
 import type { ImuSample } from '../sample.js';
 import { CLIP_ACC_X, CLIP_COUNT, CLIP_GYR_X } from '../sample.js';
 import {
+  ACCEL_RANGES_G,
+  DEVICE_RATE_MAX_HZ,
+  DEVICE_RATE_MIN_HZ,
+  GYRO_RANGES_DPS,
   FLAG_I2C_ERROR,
   FLAG_MAG_NEW,
   FLAG_MAG_OVERFLOW,
@@ -239,11 +243,16 @@ export class UnitConverter {
     return this.nominalDt;
   }
 
-  /** Takes the configuration of `info`; returns false (and reports) when its values are impossible. */
+  /**
+   * Takes the configuration of `info`; returns false (and reports IMU_ERR_INFO_OUT_OF_SPEC, counted
+   * in `bad_values`) when it is outside what an MPU-9250 can be set to: the previous configuration
+   * stays in use and nothing is converted with the refused one.
+   */
   setInfo(info: InfoFrame): boolean {
-    if (!(info.gyroFsDps > 0 && info.accelFsG > 0 && info.rateHz > 0)) {
+    const why = infoOutOfSpec(info);
+    if (why !== null) {
       this.counters.bad_values++;
-      this.warn('IMU_ERR_BAD_VALUE', `info frame ignored: gyro_fs ${info.gyroFsDps}, accel_fs ${info.accelFsG}, rate ${info.rateHz}`, -1);
+      this.warn('IMU_ERR_INFO_OUT_OF_SPEC', `info frame refused: ${why}; ${this.latestInfo ? 'the previous configuration stays in use' : 'samples wait for a valid one'}`, -1);
       return false;
     }
     this.latestInfo = info;
@@ -386,4 +395,21 @@ export function clipText(clip: number): string {
 
 function finite3(v: Vec3): boolean {
   return Number.isFinite(v[0]) && Number.isFinite(v[1]) && Number.isFinite(v[2]);
+}
+
+/** AK8963 output rates the firmware can report, Hz (0 = no magnetometer). */
+const MAG_RATES_HZ: readonly number[] = Object.freeze([0, 8, 100]);
+
+/**
+ * Why `info` is not a configuration an MPU-9250/AK8963 can have (the ranges of SET_RANGES, the
+ * rates of SET_RATE, the AK8963's continuous modes), or null when it is one.
+ */
+export function infoOutOfSpec(info: InfoFrame): string | null {
+  if (!GYRO_RANGES_DPS.includes(info.gyroFsDps)) return `gyro full scale ±${info.gyroFsDps} °/s is not one of ${GYRO_RANGES_DPS.join(', ')}`;
+  if (!ACCEL_RANGES_G.includes(info.accelFsG)) return `accelerometer full scale ±${info.accelFsG} g is not one of ${ACCEL_RANGES_G.join(', ')}`;
+  if (!(Number.isInteger(info.rateHz) && info.rateHz >= DEVICE_RATE_MIN_HZ && info.rateHz <= DEVICE_RATE_MAX_HZ)) {
+    return `sample rate ${info.rateHz} Hz is outside ${DEVICE_RATE_MIN_HZ}..${DEVICE_RATE_MAX_HZ} Hz`;
+  }
+  if (!MAG_RATES_HZ.includes(info.magRateHz)) return `magnetometer rate ${info.magRateHz} Hz is not one of ${MAG_RATES_HZ.join(', ')}`;
+  return null;
 }
