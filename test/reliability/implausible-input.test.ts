@@ -1,7 +1,7 @@
 /**
  * Issue 10, class 3: implausible measurements through the real paths (a pty device, the bridge,
  * a WebSocket client). A steady rotation or an absurd constant rate is no gyro bias (start-up and
- * estimate_bias refuse it with IMU_ERR_BIAS_IMPLAUSIBLE and keep the previous bias); an info frame
+ * estimateBias refuse it with IMU_ERR_BIAS_IMPLAUSIBLE and keep the previous bias); an info frame
  * outside the MPU-9250's ranges and rates is refused (IMU_ERR_INFO_OUT_OF_SPEC) and nothing is
  * converted with it; absurd course text lines are bad lines and never reach the page.
  */
@@ -81,11 +81,11 @@ function logs(p: WsProbe, code: string): string[] {
 }
 
 async function gyroBias(p: WsProbe): Promise<number[]> {
-  return ((await p.command('get_status')).result as { calibration: { gyroBias: number[] } }).calibration.gyroBias;
+  return ((await p.command('getStatus')).result as { calibration: { gyroBias: number[] } }).calibration.gyroBias;
 }
 
 describe('gyro bias plausibility (pty → bridge → WebSocket)', () => {
-  it('a steady 10 °/s yaw rotation (below the bound, the magnetometer turning) is refused at start-up and by estimate_bias; the stored bias stays', async () => {
+  it('a steady 10 °/s yaw rotation (below the bound, the magnetometer turning) is refused at start-up and by estimateBias; the stored bias stays', async () => {
     const { probe, dev, calFile } = await serialBridge(true);
     const fileBefore = readFileSync(calFile, 'utf8');
     await dev.write(Buffer.concat([encodeDeviceFrame(benchInfo(1000)), rotatingFrames(0, 2600, 10, true)]));
@@ -98,7 +98,7 @@ describe('gyro bias plausibility (pty → bridge → WebSocket)', () => {
     expect(await gyroBias(probe)).toEqual(STORED_BIAS);
 
     await seen(probe, (m) => m.type === 'orientation' && (m.seq as number) >= 2599, 'sample 2599');
-    const reply = probe.command('estimate_bias', { seconds: 0.5 });
+    const reply = probe.command('estimateBias', { seconds: 0.5 });
     await dev.write(rotatingFrames(2600, 3400, 10, true));
     const r = (await reply) as { ok: boolean; error: { code: string; message: string } };
     expect(r.ok).toBe(false);
@@ -118,13 +118,13 @@ describe('gyro bias plausibility (pty → bridge → WebSocket)', () => {
     expect(await gyroBias(probe)).toEqual([0, 0, 0]);
     // Each estimate starts once the bridge has every sample before it (the pty may still hold some).
     await seen(probe, (m) => m.type === 'orientation' && (m.seq as number) >= 1199, 'sample 1199');
-    const reply = probe.command('estimate_bias', { seconds: 0.5 });
+    const reply = probe.command('estimateBias', { seconds: 0.5 });
     await dev.write(rotatingFrames(1200, 1800, 25, false));
     expect(((await reply) as { error: { code: string } }).error.code).toBe('IMU_ERR_BIAS_IMPLAUSIBLE');
     expect(await gyroBias(probe)).toEqual([0, 0, 0]);
     // Still, with a 1 °/s bias: taken.
     await seen(probe, (m) => m.type === 'orientation' && (m.seq as number) >= 1799, 'sample 1799');
-    const ok = probe.command('estimate_bias', { seconds: 0.5 });
+    const ok = probe.command('estimateBias', { seconds: 0.5 });
     await dev.write(rotatingFrames(1800, 2500, 1, false));
     const res = (await ok) as { ok: boolean; result: { bias: number[] } };
     expect(res.ok).toBe(true);
@@ -153,9 +153,9 @@ describe('info frames outside the MPU-9250 spec (pty → bridge → WebSocket)',
     expect(plots.length).toBeGreaterThan(0);
     // Every sample converted at ±4 g (8192 counts = 1 g), none at the claimed ±3 g (0.75 g).
     for (const p of plots) for (const z of p.acc[2]) expect(z).toBeCloseTo(9.80665, 2);
-    const st = (await probe.command('get_status')).result as { device: { accelFsG?: number; accel_fs_g?: number; rateHz?: number; rate_hz?: number } };
-    expect(st.device.accelFsG ?? st.device.accel_fs_g).toBe(4);
-    expect(st.device.rateHz ?? st.device.rate_hz).toBe(1000);
+    const st = (await probe.command('getStatus')).result as { device: { accelFsG: number; rateHz: number } };
+    expect(st.device.accelFsG).toBe(4);
+    expect(st.device.rateHz).toBe(1000);
     const seqs = probe.orientations().map((o) => o.seq);
     expect(seqs).toEqual(Array.from({ length: 600 }, (_, i) => i));
     for (const o of probe.orientations()) expect(allFinite(o)).toBe(true);
@@ -196,9 +196,9 @@ describe('course text stream: absurd values (pty → bridge → WebSocket)', () 
       expect(allFinite(o)).toBe(true);
       expect(Math.hypot(...(o.q as number[]))).toBeCloseTo(1, 9);
     }
-    const st = (await probe.command('get_status')).result as { counters: Record<string, number> };
-    expect(st.counters.textBadLines ?? st.counters.text_bad_lines).toBe(40);
-    expect(st.counters.textRecords ?? st.counters.text_records).toBe(40);
+    const st = (await probe.command('getStatus')).result as { counters: Record<string, number> };
+    expect(st.counters.textBadLines).toBe(40);
+    expect(st.counters.textRecords).toBe(40);
     await dev.close();
   });
 });

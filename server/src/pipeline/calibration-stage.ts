@@ -97,7 +97,7 @@ export class CalibrationStage {
     return new Promise((resolve, reject) => {
       const timer = setTimeout(() => {
         this.request = null;
-        reject(new ImuError('IMU_ERR_CALIBRATION', `estimate_bias: no samples for ${seconds * 2 + 2} s`));
+        reject(new ImuError('IMU_ERR_CALIBRATION', `estimateBias: no samples for ${seconds * 2 + 2} s`));
       }, (seconds * 2 + 2) * 1000);
       this.request = { est: new StartupGyroBias({ windowS: seconds }), resolve, reject, timer };
     });
@@ -145,7 +145,7 @@ export class CalibrationStage {
   close(): void {
     if (this.request !== null) {
       clearTimeout(this.request.timer);
-      this.request.reject(new ImuError('IMU_ERR_CALIBRATION', 'estimate_bias: the bridge stopped'));
+      this.request.reject(new ImuError('IMU_ERR_CALIBRATION', 'estimateBias: the bridge stopped'));
       this.request = null;
     }
   }
@@ -195,12 +195,12 @@ export class CalibrationStage {
     clearTimeout(r.timer);
     this.request = null;
     if (st === 'moving') {
-      r.reject(new ImuError('IMU_ERR_CALIBRATION', 'estimate_bias: motion seen, hold the device still and try again'));
+      r.reject(new ImuError('IMU_ERR_CALIBRATION', 'estimateBias: motion seen, hold the device still and try again'));
       return;
     }
     if (st === 'refused') {
       const why = r.est.getRefusal()!;
-      const err = new ImuError('IMU_ERR_BIAS_IMPLAUSIBLE', `estimate_bias: ${why.message}; the previous bias stays`, { reason: why.reason, rate: why.rate });
+      const err = new ImuError('IMU_ERR_BIAS_IMPLAUSIBLE', `estimateBias: ${why.message}; the previous bias stays`, { reason: why.reason, rate: why.rate });
       this.log('warn', err.message, err.code);
       r.reject(err);
       return;
