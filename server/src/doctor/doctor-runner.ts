@@ -85,6 +85,8 @@ export interface DoctorReport {
 }
 
 const POLL_MS = 20;
+/** After this long still in the old pose the prompt is repeated in other words, ms. */
+const NUDGE_MS = 10_000;
 
 /** Runs the doctor; never throws for device problems (they are checks). */
 export async function runDoctor(io: DoctorIo, options: Partial<DoctorOptions> = {}): Promise<DoctorReport> {
@@ -214,7 +216,20 @@ export async function runDoctor(io: DoctorIo, options: Partial<DoctorOptions> = 
           const w = capture.push(s);
           if (w !== null) got = w;
         };
-        await waitFor(o.clock, () => got !== null || key !== null || !d.open, o.poseTimeoutS * 1000);
+        const asked = o.clock.now();
+        let nudged = false;
+        await waitFor(
+          o.clock,
+          () => {
+            // Still where it was after a while: the user may not have understood the prompt.
+            if (!nudged && capture.state === 'waiting' && capture.still && o.clock.now() - asked > NUDGE_MS) {
+              nudged = true;
+              io.say('    (the board is still, but not in a new pose yet: move it as asked, or press s to skip)');
+            }
+            return got !== null || key !== null || !d.open;
+          },
+          o.poseTimeoutS * 1000,
+        );
         d.onSample = (s) => void capture.push(s);
         const w = got as RestWindow | null;
         if (w === null) {
