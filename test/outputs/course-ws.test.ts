@@ -120,7 +120,7 @@ describe('CourseWsServer', () => {
     s.relay('QC 0.707 0.000 0.707 0.000');
     await until(() => c.got.length === 1);
     expect(c.got).toEqual(['QC 0.707 0.000 0.707 0.000']);
-    expect(s.status()).toMatchObject({ kind: 'course-ws', clients: 1, sent: 1 });
+    expect(s.status()).toMatchObject({ kind: 'courseWs', state: '1 page, mode 2', sent: 1 });
     c.ws.close();
   });
 

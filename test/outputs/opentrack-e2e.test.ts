@@ -34,7 +34,7 @@ describe('opentrack output end to end', () => {
         t0Us ??= u.tUs;
         truthAngles.push(opentrackAngles(source.motion.truthAt((u.tUs - t0Us) / 1e6).q));
       },
-      status: () => ({}),
+      status: () => ({ kind: 'api', target: 'test spy', state: 'listening', sent: 0, errors: 0, lastError: null, recenters: false }),
       close: async () => undefined,
     };
     pipeline.addOutput(sender);

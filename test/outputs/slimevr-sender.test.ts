@@ -38,7 +38,7 @@ describe('SlimeVrSender against a SlimeVR server', () => {
     const own: Quat[] = [];
     const spy: OrientationOutput = {
       update: (u: Readonly<OrientationUpdate>) => void own.push([...u.qOut] as Quat),
-      status: () => ({}),
+      status: () => ({ kind: 'api', target: 'test spy', state: 'listening', sent: 0, errors: 0, lastError: null, recenters: false }),
       close: async () => undefined,
     };
     pipeline.addOutput(sender);
@@ -69,7 +69,7 @@ describe('SlimeVrSender against a SlimeVR server', () => {
       const up = quatRotate(quatMultiply(AXES_OFFSET, r.q), [0, 0, 1]);
       expect(up[1]).toBeGreaterThan(Math.cos((40 * Math.PI) / 180));
     }
-    expect(sender.status()).toMatchObject({ kind: 'slimevr', state: 'streaming' });
+    expect(sender.status()).toMatchObject({ kind: 'slimevr', state: 'streaming', recenters: true });
   });
 
   it('handshakes again exactly when the server has been quiet for serverTimeoutMs, retrying every retryMs', async () => {

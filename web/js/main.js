@@ -205,6 +205,11 @@ function recenter() {
   hook.yawOffset = yawOffset;
   latestDrawn = false;
   log.add('info', 'recentered: yaw offset applied');
+  // The outputs (opentrack, SlimeVR) take the same heading as straight ahead.
+  void socket.send('recenter', {}).then((reply) => {
+    if (!reply.ok) log.add('error', `recenter of the outputs: ${reply.error.message}`, reply.error.code);
+    else if (reply.result.outputs > 0) log.add('info', `recentered: heading reset of ${reply.result.outputs} output${reply.result.outputs === 1 ? '' : 's'} too`);
+  });
 }
 
 /** @param {string} next */

@@ -1,9 +1,11 @@
-/** The status bar: source, connection, rate, lost/corrupt frames, latency, recording. */
+/** The status bar: source, connection, rate, lost/corrupt frames, latency, recording, outputs. */
 
 /** @typedef {import('./wire.js').StatusMessage} StatusMessage */
 
 /** @type {Record<StatusMessage['source']['kind'], string>} */
 const SOURCE_LABEL = { serial: 'device', replay: 'replay', simulate: 'simulated' };
+/** @type {Record<StatusMessage['outputs'][number]['kind'], string>} */
+const OUTPUT_LABEL = { opentrack: 'opentrack', slimevr: 'SlimeVR', courseWs: 'course pages', api: 'API' };
 /** Smoothing of the latency readout (per message; ~0.5 s at 200 Hz). */
 const LATENCY_EMA = 0.02;
 
@@ -46,6 +48,7 @@ export class StatusBar {
     this.corrupt = chip('st-corrupt');
     this.latency = chip('st-latency');
     this.rec = chip('st-rec');
+    this.outputs = chip('st-outputs');
     /** Smoothed device-to-page latency, ms (NaN until the first sample). */
     this.latencyMs = NaN;
   }
@@ -93,5 +96,22 @@ export class StatusBar {
     if (r.error) set(this.rec, `recording error: ${r.error.message}`, 'err');
     else if (r.active) set(this.rec, `REC ${formatBytes(r.bytes)}`, 'rec');
     else set(this.rec, 'not recording');
+    this.updateOutputs(st.outputs);
+  }
+
+  /**
+   * One chip for every output beyond the page: where each sends, and in the tooltip what it is doing.
+   * @param {StatusMessage['outputs']} outputs
+   */
+  updateOutputs(outputs) {
+    const shown = outputs.filter((o) => o.kind !== 'api');
+    this.outputs.el.hidden = shown.length === 0;
+    if (shown.length === 0) return;
+    const failing = shown.some((o) => o.lastError !== null);
+    set(this.outputs, shown.map((o) => `${OUTPUT_LABEL[o.kind]} ${o.target}`).join(' · '), failing ? 'warn' : 'ok');
+    const title = shown
+      .map((o) => `${OUTPUT_LABEL[o.kind]} → ${o.target}: ${o.state}, ${o.sent} sent${o.errors > 0 ? `, ${o.errors} errors` : ''}${o.lastError ? ` (last: ${o.lastError})` : ''}${o.recenters ? '; Recenter applies' : ''}`)
+      .join('\n');
+    if (this.outputs.el.title !== title) this.outputs.el.title = title;
   }
 }

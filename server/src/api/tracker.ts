@@ -72,6 +72,8 @@ export class Tracker extends EventEmitter<TrackerEvents> {
   readonly pipeline: Pipeline;
   private readonly euler: Vec3 = [0, 0, 0];
   private closed: Promise<void> | null = null;
+  /** Orientations handed to the listeners. */
+  private updates = 0;
 
   /** Use {@link openTracker}. */
   constructor(readonly source: ByteSource, options: TrackerOptions) {
@@ -87,7 +89,7 @@ export class Tracker extends EventEmitter<TrackerEvents> {
     if ((options.predictMs ?? 0) > 0) this.pipeline.command({ cmd: 'setPredict', enabled: true, horizonMs: options.predictMs });
     const output: OrientationOutput = {
       update: (u) => this.onUpdate(u),
-      status: () => ({ kind: 'api' }),
+      status: () => ({ kind: 'api', target: 'this process', state: 'subscribed', sent: this.updates, errors: 0, lastError: null, recenters: false }),
       close: async () => undefined,
     };
     this.pipeline.addOutput(output);
@@ -104,6 +106,7 @@ export class Tracker extends EventEmitter<TrackerEvents> {
 
   private onUpdate(u: Readonly<OrientationUpdate>): void {
     if (this.listenerCount('orientation') === 0) return;
+    this.updates++;
     const e = quatToEulerZYX(u.qOut, this.euler);
     this.emit('orientation', {
       seq: u.seq,

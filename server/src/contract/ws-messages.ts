@@ -248,6 +248,22 @@ export const LinkStatusSchema = Type.Object(
   { description: 'the device link: handshake state, protocol version, latest ack' },
 );
 
+/** One output beyond the page (`serve --opentrack`, `--slimevr`, `--course-ws`). */
+export const OutputStatusSchema = Type.Object(
+  {
+    kind: Type.Union([Type.Literal('opentrack'), Type.Literal('slimevr'), Type.Literal('courseWs'), Type.Literal('api')], {
+      description: "'opentrack', 'slimevr', 'courseWs' or 'api' (a program using the library API)",
+    }),
+    target: Str('where it sends: host:port, or the ws:// URL the course pages connect to'),
+    state: Str('what it is doing, in words (e.g. "sending at 100 Hz", "waiting for the SlimeVR server", "2 pages")'),
+    sent: Num('datagrams or messages sent'),
+    errors: Num('send errors'),
+    lastError: Nullable(Str('the last send error'), 'the last send error, or null'),
+    recenters: Bool("whether the page's Recenter (command recenter) resets its heading"),
+  },
+  { description: 'an output beyond the page' },
+);
+
 export const StatusMessageSchema = Type.Object(
   {
     type: Type.Literal('status'),
@@ -276,6 +292,7 @@ export const StatusMessageSchema = Type.Object(
     predict: Type.Object({ enabled: Bool('prediction on'), horizonMs: Num('horizon, ms') }, { description: 'prediction settings' }),
     calibration: CalibrationStatusSchema,
     course: Nullable(CourseStatusSchema, 'course text stream: what the board runs and shows, else null'),
+    outputs: Type.Array(OutputStatusSchema, { description: 'outputs beyond the page, in the order given on the command line' }),
   },
   { description: '2 Hz and on change' },
 );
@@ -383,6 +400,11 @@ export const COMMANDS = {
     effect: 'prediction on/off and its horizon',
   },
   resetFilter: { args: NoArgs, result: Type.Object({}), effect: 'filters back to their initial state (params kept)' },
+  recenter: {
+    args: NoArgs,
+    result: Type.Object({ outputs: Num('outputs whose heading was reset') }),
+    effect: "heading reset of the outputs that support it (opentrack, SlimeVR): the current heading becomes straight ahead there; pitch and roll stay absolute. The page recenters its own view itself",
+  },
   estimateBias: {
     args: args({ seconds: Type.Optional(Num('measuring time, s', { minimum: 0.5, maximum: 10, default: 2 })) }),
     result: Type.Object({ bias: Type.Tuple([Type.Number(), Type.Number(), Type.Number()], { description: 'gyro bias, rad/s' }) }),
@@ -450,6 +472,7 @@ export type ReplayState = Static<typeof ReplayStateSchema>;
 export type DeviceInfo = Static<typeof DeviceInfoSchema>;
 export type CalibrationStatus = Static<typeof CalibrationStatusSchema>;
 export type CourseStatus = Static<typeof CourseStatusSchema>;
+export type OutputStatus = Static<typeof OutputStatusSchema>;
 /** A key for a course-firmware board. */
 export type CourseKey = (typeof COURSE_KEYS)[number];
 export type PlotMessage = Static<typeof PlotMessageSchema>;

@@ -20,6 +20,7 @@ import type { OrientationOutput, OrientationUpdate } from '../pipeline/orientati
 import type { FlatAngles, LogLevel } from '../contract/ws-messages.js';
 import { isLoopbackHost } from '../loopback-host.js';
 import { courseAccLine, courseEaLine, courseFlatLine, courseGyrLine, courseQcLine, courseQuatLine } from './course-lines.js';
+import type { OutputStatus } from '../contract/ws-messages.js';
 
 /** The port the course's pages connect to (`ws://localhost:8081`). */
 export const COURSE_WS_DEFAULT_PORT = 8081;
@@ -194,8 +195,10 @@ export class CourseWsServer implements OrientationOutput {
     this.qg[1] = this.qg[2] = this.qg[3] = 0;
   }
 
-  status(): Record<string, unknown> {
-    return { kind: 'course-ws', target: this.url, clients: this.clients.size, mode: this.mode, sent: this.sent, skipped: this.skipped, refused: this.refused, from_pages: this.fromPages };
+  status(): OutputStatus {
+    const n = this.clients.size;
+    const state = `${n} page${n === 1 ? '' : 's'}, mode ${this.mode}${this.skipped > 0 ? `, ${this.skipped} lines skipped for slow pages` : ''}${this.refused > 0 ? `, ${this.refused} connections refused` : ''}`;
+    return { kind: 'courseWs', target: this.url, state, sent: this.sent, errors: 0, lastError: null, recenters: false };
   }
 
   /** Closes the pages' connections and the port; idempotent. */

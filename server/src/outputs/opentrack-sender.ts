@@ -11,6 +11,7 @@ import { quatCopy, quatIsFinite, quatMultiply, type Quat } from '../math/quat.js
 import type { Vec3 } from '../math/vec3.js';
 import type { OrientationOutput, OrientationUpdate } from '../pipeline/orientation-output.js';
 import { headingResetQuat, opentrackAngles } from './opentrack-pose.js';
+import type { OutputStatus } from '../contract/ws-messages.js';
 
 /** opentrack's default port of its UDP tracker (`tracker-udp`, setting `port`). */
 export const OPENTRACK_DEFAULT_PORT = 4242;
@@ -94,8 +95,9 @@ export class OpentrackSender implements OrientationOutput {
     headingResetQuat(this.latest, this.ref);
   }
 
-  status(): Record<string, unknown> {
-    return { kind: 'opentrack', target: formatUdpTarget(this.host, this.port), rateHz: this.rateHz, sent: this.sent, skipped: this.skipped, errors: this.errors, lastError: this.lastError };
+  status(): OutputStatus {
+    const state = `sending ${this.rateHz > 0 ? `at ${this.rateHz} Hz` : 'every sample'}${this.skipped > 0 ? ` (${this.skipped} skipped while the socket was busy)` : ''}`;
+    return { kind: 'opentrack', target: formatUdpTarget(this.host, this.port), state, sent: this.sent, errors: this.errors, lastError: this.lastError, recenters: true };
   }
 
   /** Stops sending; datagrams already handed to the socket are flushed first (at most ~100 ms). */

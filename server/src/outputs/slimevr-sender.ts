@@ -17,6 +17,7 @@ import {
   encodeHandshake, encodeHeartbeat, encodePong, encodeRotation, encodeSensorInfo, parseServerPacket,
   SLIME_DEFAULT_PORT, SLIME_IMU_MPU9250, SLIME_POSITIONS, SLIME_ROTATION_BYTES, type SlimePosition,
 } from './slimevr-packets.js';
+import type { OutputStatus } from '../contract/ws-messages.js';
 
 /** Options of {@link SlimeVrSender}. */
 export interface SlimeVrSenderOptions {
@@ -135,8 +136,9 @@ export class SlimeVrSender implements OrientationOutput {
     headingResetQuat(this.latest, this.ref);
   }
 
-  status(): Record<string, unknown> {
-    return { kind: 'slimevr', target: formatUdpTarget(this.host, this.port), state: this.state, sent: this.sent, errors: this.errors, lastError: this.lastError };
+  status(): OutputStatus {
+    const state = this.state === 'handshake' ? 'looking for the SlimeVR server (handshake)' : this.state === 'sensor-info' ? 'announcing the sensor' : 'streaming';
+    return { kind: 'slimevr', target: formatUdpTarget(this.host, this.port), state, sent: this.sent, errors: this.errors, lastError: this.lastError, recenters: true };
   }
 
   async close(): Promise<void> {

@@ -1,4 +1,5 @@
 /** The seam for consumers of the main filter's orientation beyond the WebSocket page (opentrack, SlimeVR, the library API). */
+import type { OutputStatus } from '../contract/ws-messages.js';
 import type { Quat } from '../math/quat.js';
 import type { Vec3 } from '../math/vec3.js';
 
@@ -28,8 +29,8 @@ export interface OrientationUpdate {
 export interface OrientationOutput {
   /** Called once per fused sample. */
   update(u: Readonly<OrientationUpdate>): void;
-  /** A short state for the status message (e.g. `{ kind: 'opentrack', target: '127.0.0.1:4242', sent: 12 }`). */
-  status(): Record<string, unknown>;
+  /** Its entry in `status.outputs`. */
+  status(): OutputStatus;
   /** Heading reset requested by the user ("recenter"). */
   recenter?(): void;
   /** Releases sockets; idempotent. */

@@ -224,9 +224,15 @@ export class Pipeline {
     this.outputs.push(output);
   }
 
-  /** Heading reset of every output that supports it (the page's "Recenter"). */
-  recenterOutputs(): void {
-    for (const o of this.outputs) o.recenter?.();
+  /** Heading reset of every output that supports it (the page's "Recenter"); returns how many did. */
+  recenterOutputs(): number {
+    let n = 0;
+    for (const o of this.outputs) {
+      if (o.recenter === undefined) continue;
+      o.recenter();
+      n++;
+    }
+    return n;
   }
 
   /** The `hello` message for a new client. */
@@ -263,6 +269,7 @@ export class Pipeline {
       link: this.link.status(),
       clip: { active: this.lastT - this.clipT < 1, axes: this.lastT - this.clipT < 1 ? clipText(this.clipBits).split(', ') : [] },
       unsupportedDevice: this.session.unsupportedInfo === null ? null : { protocol: this.session.unsupportedInfo.protocol, fw: [...this.session.unsupportedInfo.fw] },
+      outputs: this.outputs.map((o) => o.status()),
     });
   }
 
@@ -292,6 +299,11 @@ export class Pipeline {
         this.bank.reset();
         this.changed('filters reset');
         return {};
+      case 'recenter': {
+        const outputs = this.recenterOutputs();
+        if (outputs > 0) this.changed(`recentered: heading reset of ${outputs} output${outputs === 1 ? '' : 's'}`);
+        return { outputs };
+      }
       case 'recordStart':
         return this.recorder.start(c.name).then((path) => {
           this.log('info', `recording to ${path}`);

@@ -1,5 +1,5 @@
 /** Builds the `status` message (contract/ws-messages.ts) from a snapshot of the pipeline. */
-import type { CalibrationStatus, DeviceInfo, ParamValues, RecordingState, ReplayState, StatusMessage } from '../contract/ws-messages.js';
+import type { CalibrationStatus, DeviceInfo, OutputStatus, ParamValues, RecordingState, ReplayState, StatusMessage } from '../contract/ws-messages.js';
 import type { SourceStatus } from '../sources/byte-source.js';
 import type { InfoFrame } from '../protocol/frames.js';
 import type { SessionCounters } from './device-session.js';
@@ -27,6 +27,8 @@ export interface StatusSnapshot {
   clip: { active: boolean; axes: string[] };
   /** The unknown-version info frame that stopped conversion, or null. */
   unsupportedDevice: { protocol: number; fw: [number, number, number] } | null;
+  /** Outputs beyond the page. */
+  outputs: OutputStatus[];
 }
 
 /** The message for `s` (pure). */
@@ -88,6 +90,7 @@ export function buildStatus(s: StatusSnapshot): StatusMessage {
     predict: s.predict,
     calibration: s.calibration,
     course: s.course ? courseStatus(s.course) : null,
+    outputs: s.outputs,
   };
 }
 
