@@ -17,7 +17,7 @@ describe('page: outputs beyond the page', () => {
     const yaws: Array<{ atMs: number; yaw: number }> = [];
     rx.on('message', (b) => yaws.push({ atMs: Date.now(), yaw: b.readDoubleLE(24) }));
     await new Promise<void>((r) => rx.bind(0, '127.0.0.1', () => r()));
-    onTestFinished(() => rx.close());
+    onTestFinished(() => void rx.close());
     const port = (rx.address() as AddressInfo).port;
     // The bundled recording faces yaw ≈ 91° in opentrack's convention for its first seconds (at rest, then slow rolls); a fifth of the speed keeps the head slow, so yaw hardly moves between the reset and the next datagrams.
     const serve = await startServe(['--replay', 'data/replay/broad-02-synth.dump', '--opentrack', `127.0.0.1:${port}`, '--speed', '0.2']);
