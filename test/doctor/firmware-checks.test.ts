@@ -52,6 +52,9 @@ describe('firmwareChecks', () => {
     expect(firmwareChecks(ev({ stream: null, bytes: 0 }))[0].figure).toBe('nothing: no byte came from the port');
     expect(firmwareChecks(ev({ stream: null, bytes: 300 }))[0].figure).toContain('neither our protocol');
     expect(firmwareChecks(ev({ stream: 'binary' }))[0].status).toBe('fail');
+    const refused = firmwareChecks(ev({ stream: 'binary', logs: ['info frame refused: rateHz 7000 Hz is not an MPU-9250 rate; samples wait for a valid one'] }))[0];
+    expect(refused.status).toBe('fail');
+    expect(refused.figure).toContain('impossible for an MPU-9250: info frame refused: rateHz 7000');
   });
 
   it('names a course board and what its firmware can do', () => {

@@ -69,6 +69,10 @@ export function firmwareChecks(e: FirmwareEvidence): CheckResult[] {
   }
   if (e.info !== null) return infoChecks(e.info);
   if (e.stream === 'text' && e.course !== null) return courseChecks(e.course);
+  const refused = e.logs.find((l) => l.startsWith('info frame refused'));
+  if (e.stream === 'binary' && refused !== undefined) {
+    return [result('firmware', 'firmware', 'fail', `our binary protocol, but its info frame is impossible for an MPU-9250: ${refused}`, null, 'a corrupted or foreign firmware speaking our framing: flash firmware/imu_teensy again')];
+  }
   if (e.stream === 'binary') {
     return [
       result('firmware', 'firmware', 'fail', 'our binary protocol, but no info frame came (REQUEST_INFO unanswered, no periodic one)', null, 'reset the Teensy (button or replug); if it persists flash firmware/imu_teensy again'),
