@@ -165,6 +165,42 @@ describe('WsHub', () => {
     fast.ws.close();
   });
 
+  it('a page that reads slower than the stream gets only the newest once 64 KiB are unread, not megabytes later', async () => {
+    // The kernel's socket buffers take megabytes before bufferedAmount grows: without the probes
+    // a starved page fell ~15 s behind on loopback, and its heartbeat pong behind that.
+    await setup();
+    const slow = await connect();
+    await slow.next((m) => m.type === 'hello');
+    const sock = (slow.ws as unknown as { _socket: { pause(): void; resume(): void } })._socket;
+    sock.pause();
+    const pad = 'p'.repeat(1000);
+    for (let seq = 0; seq < 1000; seq++) hub.broadcastDroppable({ type: 'orientation', seq, pad });
+    expect(hub.clientsBehind).toBe(1);
+    // About 64 messages of ~1 KiB went out, the rest waited for the page (newest kept).
+    expect(hub.droppedMessages).toBeGreaterThan(900);
+    sock.resume();
+    // Reading the pings answers them: the pending newest goes at once.
+    await slow.next((m) => m.type === 'orientation' && m.seq === 999);
+    const got = slow.msgs.filter((m) => m.type === 'orientation').map((m) => m.seq as number);
+    expect(got.length).toBeLessThan(80);
+    expect(got.slice(0, -1)).toEqual(got.slice(0, -1).map((_x, i) => i));
+    expect(hub.clientsBehind).toBe(0);
+    slow.ws.close();
+  });
+
+  it('a page that keeps up gets every message', async () => {
+    await setup();
+    const c = await connect();
+    await c.next((m) => m.type === 'hello');
+    const pad = 'k'.repeat(1000);
+    for (let seq = 0; seq < 500; seq++) {
+      hub.broadcastDroppable({ type: 'orientation', seq, pad });
+      await c.next((m) => m.type === 'orientation' && m.seq === seq);
+    }
+    expect(hub.droppedMessages).toBe(0);
+    c.ws.close();
+  });
+
   it('disconnects a client that stops reading reliable messages', async () => {
     await setup({ terminateAboveBytes: 64 * 1024 });
     const stuck = await connect();

@@ -28,6 +28,16 @@ export interface WsHubOptions {
   dropAboveBytes?: number;
   /** Above this many buffered bytes the client is stuck and is terminated. Default 2 MiB. */
   terminateAboveBytes?: number;
+  /**
+   * Droppable messages are skipped while more than this many bytes sent to a client are not yet
+   * known to be read by it. Default 64 KiB. `bufferedAmount` only counts what Node still holds:
+   * the kernel's socket buffers (megabytes on loopback) hid a page reading slower than the stream
+   * for seconds. A client reads a ping only after every byte sent before it, so its pong (RFC 6455
+   * makes every client answer) says how far it has read.
+   */
+  maxUnreadBytes?: number;
+  /** A probe ping follows every this many bytes sent to a client. Default 8 KiB. */
+  probeEveryBytes?: number;
   /** Commands per second per client (token bucket refill). Default 50. */
   commandsPerS?: number;
   /** Token bucket size. Default 50. */
@@ -41,6 +51,8 @@ export const DEFAULT_WS_HUB_OPTIONS: Readonly<Required<WsHubOptions>> = Object.f
   heartbeatMs: 10_000,
   dropAboveBytes: 64 * 1024,
   terminateAboveBytes: 2 * 1024 * 1024,
+  maxUnreadBytes: 64 * 1024,
+  probeEveryBytes: 8 * 1024,
   commandsPerS: 50,
   commandBurst: 50,
 });
@@ -62,7 +74,16 @@ interface Client {
   bucket: TokenBucket;
   /** Newest droppable message not yet sent because the client was congested. */
   pending: Buffer | null;
+  /** Bytes of messages sent to the client; of them known read (at its newest answered probe). */
+  sentBytes: number;
+  readBytes: number;
+  /** Unanswered probe pings, oldest first: payload id and `sentBytes` when sent. */
+  probes: Array<{ id: number; atBytes: number }>;
+  nextProbeId: number;
 }
+
+/** Unanswered probes kept per client (beyond them no more are sent: the client is behind anyway). */
+const MAX_PROBES = 32;
 
 /** Fans messages out to page clients and dispatches their commands. */
 export class WsHub {
@@ -101,7 +122,7 @@ export class WsHub {
     const buf = Buffer.from(JSON.stringify(msg), 'utf8');
     for (const c of this.clients.values()) {
       if (c.ws.readyState !== WebSocket.OPEN) continue;
-      if (c.ws.bufferedAmount > this.opts.dropAboveBytes) {
+      if (c.ws.bufferedAmount > this.opts.dropAboveBytes || this.behind(c)) {
         if (c.pending !== null) this.droppedMessages++;
         c.pending = buf;
         continue;
@@ -111,8 +132,15 @@ export class WsHub {
         this.droppedMessages++;
         c.pending = null;
       }
-      c.ws.send(buf, { binary: false });
+      this.send(c, buf);
     }
+  }
+
+  /** Clients with more than `maxUnreadBytes` not yet read: they get the newest droppable message once they caught up. */
+  get clientsBehind(): number {
+    let n = 0;
+    for (const c of this.clients.values()) if (this.behind(c)) n++;
+    return n;
   }
 
   /** Sends a message every client must get (status, log): always queued, stuck clients are dropped. */
@@ -181,10 +209,11 @@ export class WsHub {
   }
 
   private accept(ws: WebSocket): void {
-    const c: Client = { id: this.nextId++, ws, alive: true, bucket: new TokenBucket(this.opts.commandsPerS, this.opts.commandBurst), pending: null };
+    const c: Client = { id: this.nextId++, ws, alive: true, bucket: new TokenBucket(this.opts.commandsPerS, this.opts.commandBurst), pending: null, sentBytes: 0, readBytes: 0, probes: [], nextProbeId: 1 };
     this.clients.set(c.id, c);
-    ws.on('pong', () => {
+    ws.on('pong', (data: Buffer) => {
       c.alive = true;
+      this.probeAnswered(c, data);
     });
     ws.on('message', (data: RawData, isBinary: boolean) => this.onMessage(c, data, isBinary));
     ws.on('error', () => ws.terminate());
@@ -237,7 +266,38 @@ export class WsHub {
       this.clients.delete(c.id);
       return;
     }
+    this.send(c, buf);
+  }
+
+  /** Sends, counts the bytes, and pings after every `probeEveryBytes` (the pong says the client read up to there). */
+  private send(c: Client, buf: Buffer): void {
     c.ws.send(buf, { binary: false });
+    c.sentBytes += buf.length;
+    const last = c.probes.length > 0 ? c.probes[c.probes.length - 1].atBytes : c.readBytes;
+    if (c.sentBytes - last >= this.opts.probeEveryBytes && c.probes.length < MAX_PROBES) {
+      const id = c.nextProbeId++ >>> 0;
+      const payload = Buffer.alloc(4);
+      payload.writeUInt32BE(id);
+      c.probes.push({ id, atBytes: c.sentBytes });
+      c.ws.ping(payload);
+    }
+  }
+
+  /** A pong of a probe (pongs come in order; the heartbeat's carry no payload): the client has read up to it. */
+  private probeAnswered(c: Client, data: Buffer): void {
+    if (data.length !== 4) return;
+    const id = data.readUInt32BE(0);
+    const k = c.probes.findIndex((p) => p.id === id);
+    if (k < 0) return;
+    c.readBytes = c.probes[k].atBytes;
+    c.probes.splice(0, k + 1);
+    // Caught up: the newest sample it missed goes now, not at the next status tick.
+    this.flushPending(c);
+  }
+
+  /** More than `maxUnreadBytes` sent to the client and not yet read. */
+  private behind(c: Client): boolean {
+    return c.sentBytes - c.readBytes > this.opts.maxUnreadBytes;
   }
 
   private heartbeat(): void {
@@ -255,8 +315,8 @@ export class WsHub {
 
   /** A congested client that has drained since gets its newest pending message now. */
   private flushPending(c: Client): void {
-    if (c.pending !== null && c.ws.readyState === WebSocket.OPEN && c.ws.bufferedAmount <= this.opts.dropAboveBytes) {
-      c.ws.send(c.pending, { binary: false });
+    if (c.pending !== null && c.ws.readyState === WebSocket.OPEN && c.ws.bufferedAmount <= this.opts.dropAboveBytes && !this.behind(c)) {
+      this.send(c, c.pending);
       c.pending = null;
     }
   }
