@@ -2,7 +2,9 @@
  * `npm run bench`: trial CSV parsing and `eval` throughput, decode throughput, fusion speed per
  * filter and against the reference C++ VQF (when the `vqf` Python package is installed),
  * serial→WebSocket latency through a socat pty at 1 kHz beside a bare bridge with one core kept
- * busy, and 100 WebSocket clients at 100 Hz. Prints figures and targets; asserts nothing.
+ * busy, 100 WebSocket clients at 100 Hz, and the course endpoint's cost per sample. Prints figures
+ * and targets; asserts nothing. Sections by name: `npm run bench -- course` (parse, decode, fusion,
+ * vqf, course, latency, fanout).
  */
 import { spawn, spawnSync, type ChildProcess } from 'node:child_process';
 import { promises as fsp, readdirSync, readFileSync, writeFileSync, mkdtempSync } from 'node:fs';
@@ -20,6 +22,7 @@ import { createFilter, listFilters } from '../../server/src/fusion/filter-regist
 import type { Vec3 } from '../../server/src/math/vec3.js';
 import { openPtyPair } from '../helpers/pty.js';
 import { infoBytes, sampleBytes } from './device-frames.js';
+import { benchCourseEndpoint } from './course-endpoint.js';
 
 const TRIAL = 'data/broad/21_undisturbed_fast_combined.csv.gz';
 const BROAD = 'data/broad';
@@ -295,9 +298,13 @@ async function benchFanout(clients = 100, seconds = 5): Promise<void> {
   line(`fan-out: ${clients} clients @100 Hz for ${seconds} s: ${received} messages (${(received / seconds / clients).toFixed(1)}/s per client), out of order ${outOfOrder}, max lag ${maxLag} frames`);
 }
 
-benchParse();
-benchDecode();
-benchFusion();
-benchVqfReference();
-await benchLatency();
-await benchFanout();
+// `npm run bench -- course latency` runs only the named sections; no names, all of them.
+const only = process.argv.slice(2);
+const want = (name: string): boolean => only.length === 0 || only.includes(name);
+if (want('parse')) benchParse();
+if (want('decode')) benchDecode();
+if (want('fusion')) benchFusion();
+if (want('vqf')) benchVqfReference();
+if (want('course')) await benchCourseEndpoint(line);
+if (want('latency')) await benchLatency();
+if (want('fanout')) await benchFanout();
