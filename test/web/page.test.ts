@@ -115,7 +115,9 @@ beforeAll(async () => {
   bridge = await startBridgeProcess(dump, 0, SERVE_ARGS);
   browser = await launchChromium();
   page = browser.page;
-  await page.goto(bridge.url);
+  // Not until 'load' (30 s by default, which a starved machine overran): the hook below waits
+  // for what the tests need, the page connected and drawing, within this hook's time.
+  await page.goto(bridge.url, { waitUntil: 'commit' });
   await waitHook((h) => h.connected && h.orientations > 20 && h.frames > 3 && h.appliedQuaternion !== null);
 }, 90_000);
 
@@ -336,11 +338,7 @@ describe('page against serve --replay', { timeout: 2 * STEP_TIMEOUT }, () => {
     }
   });
 
-  // Skipped for now: in the full suite (two Chromium files at once) the page's calibration point
-  // count stayed at or below 50 for 45 s in two of three runs, while the file alone passes. Whether
-  // the collection really stalls under load or only the replay falls behind is not yet known
-  // (see the session note); the mag-calibration logic keeps its own tests in test/pipeline/.
-  it.skip('magnetometer calibration: collects with a coverage map, then shows the fit or its error', async () => {
+  it('magnetometer calibration: collects with a coverage map, then shows the fit or its error', async () => {
     await page.click('#btn-magcal');
     await waitHook((h) => (h.status?.calibration?.magCalPoints ?? 0) > 50);
     await expect.poll(() => page.textContent('#btn-magcal'), POLL).toContain('Stop');
