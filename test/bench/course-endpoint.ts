@@ -70,7 +70,7 @@ async function tickCost(clients: number, ticks: number): Promise<{ cpu: number; 
     { port: 0, rateHz: 100, mode: 2, allowOrigins: [ORIGIN] },
     {
       stream: () => 'binary',
-      flat: () => ({ gyr_deg: 1, acc_deg: 2, comp_deg: 3 }),
+      flat: () => ({ gyrDeg: 1, accDeg: 2, compDeg: 3 }),
       log: () => undefined,
       // The bench drives tick() itself.
       setInterval: () => setInterval(() => undefined, 1 << 30),
@@ -126,7 +126,7 @@ export async function benchCourseEndpoint(line: (s: string) => void): Promise<vo
   const { u, step } = makeUpdate();
   const idle = await CourseWsServer.start(
     { port: 0, allowOrigins: [ORIGIN] },
-    { stream: () => 'binary', flat: () => ({ gyr_deg: 0, acc_deg: 0, comp_deg: 0 }), log: () => undefined, setInterval: () => setInterval(() => undefined, 1 << 30), clearInterval: (t) => clearInterval(t) },
+    { stream: () => 'binary', flat: () => ({ gyrDeg: 0, accDeg: 0, compDeg: 0 }), log: () => undefined, setInterval: () => setInterval(() => undefined, 1 << 30), clearInterval: (t) => clearInterval(t) },
   );
   const updateNs = nsPer(1_000_000, (k) => {
     step(k);
@@ -136,14 +136,14 @@ export async function benchCourseEndpoint(line: (s: string) => void): Promise<vo
   await idle.close();
   const q = u.q;
   const acc = u.acc!;
-  const flat = { gyr_deg: -12.3456, acc_deg: 45.0001, comp_deg: 0.0004 };
+  const flat = { gyrDeg: -12.3456, accDeg: 45.0001, compDeg: 0.0004 };
   let sink = 0;
   const mode2Ns = nsPer(200_000, (k) => {
     step(k);
     sink += courseQuatLine('QG', q).length + courseEaLine(acc).length + courseQcLine(q).length;
   }) - stepNs;
   const flatNs = nsPer(200_000, (k) => {
-    flat.gyr_deg = k * 1e-3;
+    flat.gyrDeg = k * 1e-3;
     sink += courseFlatLine(flat).length;
   });
   if (sink === 0) throw new Error('course bench: no lines made');

@@ -174,7 +174,7 @@ describe('WsHub', () => {
     const sock = (slow.ws as unknown as { _socket: { pause(): void; resume(): void } })._socket;
     sock.pause();
     const pad = 'p'.repeat(1000);
-    for (let seq = 0; seq < 1000; seq++) hub.broadcastDroppable({ type: 'orientation', seq, pad });
+    for (let seq = 0; seq < 1000; seq++) hub.broadcastDroppable({ type: 'orientation', seq, pad } as unknown as ServerMessage);
     expect(hub.clientsBehind).toBe(1);
     // About 64 messages of ~1 KiB went out, the rest waited for the page (newest kept).
     expect(hub.droppedMessages).toBeGreaterThan(900);
@@ -194,7 +194,7 @@ describe('WsHub', () => {
     await c.next((m) => m.type === 'hello');
     const pad = 'k'.repeat(1000);
     for (let seq = 0; seq < 500; seq++) {
-      hub.broadcastDroppable({ type: 'orientation', seq, pad });
+      hub.broadcastDroppable({ type: 'orientation', seq, pad } as unknown as ServerMessage);
       await c.next((m) => m.type === 'orientation' && m.seq === seq);
     }
     expect(hub.droppedMessages).toBe(0);
