@@ -4,12 +4,11 @@ import {
   enuQuatToThree,
   enuVecToThree,
   sensorVecToModel,
-  rotateVec,
-  multiplyXyzw,
   recenterYawOffset,
   eulerZyxDeg,
   MODEL_AXES,
 } from '../../web/js/frame-mapping.js';
+import { multiplyXyzw, rotateVec } from '../helpers/three-math.js';
 import { quatFromAxisAngle, quatRotate, quatToEulerZYX, quatNormalize, type Quat } from '../../server/src/math/quat.js';
 import type { Vec3 } from '../../server/src/math/vec3.js';
 

@@ -5,10 +5,12 @@
 import * as THREE from 'three';
 import { createHead } from './head-model.js';
 import { addLights } from './world.js';
-import { enuQuatToThree, multiplyXyzw, eulerZyxDeg } from './frame-mapping.js';
+import { enuQuatToThree, eulerZyxDeg } from './frame-mapping.js';
 
 const ACCENTS = [0x4fb3ff, 0xf5b642, 0xc792ea, 0x4fd6c8, 0xff8a65, 0x9ccc65, 0xf06292];
 const HEAD_Y = 0.75;
+/** Scratch for the per-frame product offset ⊗ orientation. */
+const Q_TURN = new THREE.Quaternion();
 
 export class CompareView {
   /** @param {HTMLElement} labelsHost overlay element over the canvas for the names */
@@ -102,8 +104,7 @@ export class CompareView {
       const head = this.head(name);
       head.visible = true;
       if (q) {
-        const t = multiplyXyzw(yawOffset, enuQuatToThree(q));
-        head.quaternion.set(t[0], t[1], t[2], t[3]);
+        head.quaternion.fromArray(yawOffset).multiply(Q_TURN.fromArray(enuQuatToThree(q)));
       }
       const vy = size.y - c.y - c.h;
       renderer.setViewport(c.x, vy, c.w, c.h);

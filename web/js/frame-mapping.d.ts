@@ -2,8 +2,6 @@
 export function enuQuatToThree(q: ArrayLike<number>, out?: number[]): number[];
 export function enuVecToThree(v: ArrayLike<number>): number[];
 export function sensorVecToModel(v: ArrayLike<number>): number[];
-export function rotateVec(q: ArrayLike<number>, v: ArrayLike<number>): number[];
-export function multiplyXyzw(a: ArrayLike<number>, b: ArrayLike<number>): number[];
 export function recenterYawOffset(qThree: ArrayLike<number>, toViewer: ArrayLike<number>): number[];
 export function eulerZyxDeg(q: ArrayLike<number>): { yaw: number; pitch: number; roll: number };
 export const MODEL_AXES: Readonly<{

@@ -1,6 +1,7 @@
 /**
- * Frame mapping between the server's ENU quaternions and the three.js scene. Pure functions, no
- * three.js import, so the mapping is unit-tested in Node (test/web/frame-mapping.test.ts).
+ * Frame mapping between the server's ENU quaternions and the three.js scene: pure functions,
+ * unit-tested in Node (test/web/frame-mapping.test.ts). Rotations, products and Euler angles are
+ * three.js's own (Quaternion, Vector3.applyQuaternion, Euler); only the change of basis is ours.
  *
  * Server: `q = [w, x, y, z]`, Hamilton, sensor-to-earth, earth ENU (x east, y north, z up).
  * three.js world (y up), fixed once for the whole page:
@@ -13,8 +14,13 @@
  *   sensor +y (towards the left ear)    → model local −z
  *   sensor +z (out of the top of head)  → model local +y
  * So at q = identity the head stands upright, nose East (+x), left ear North (−z).
- * Returned quaternions are three.js order `[x, y, z, w]`, ready for `Quaternion.set(...q)`.
+ * Returned quaternions are three.js order `[x, y, z, w]`, ready for `Quaternion.fromArray(q)`.
  */
+import * as THREE from 'three';
+
+const vScratch = new THREE.Vector3();
+const qScratch = new THREE.Quaternion();
+const eScratch = new THREE.Euler();
 
 /**
  * Maps a server quaternion `[w, x, y, z]` (ENU) to three.js order `[x, y, z, w]` in the scene.
@@ -64,45 +70,6 @@ export function sensorVecToModel(v) {
 }
 
 /**
- * Rotates vector `v` by a three.js-order quaternion `[x, y, z, w]`.
- * @param {ArrayLike<number>} q [x, y, z, w]
- * @param {ArrayLike<number>} v [x, y, z]
- * @returns {number[]} rotated [x, y, z]
- */
-export function rotateVec(q, v) {
-  const qx = q[0];
-  const qy = q[1];
-  const qz = q[2];
-  const qw = q[3];
-  // t = 2 (q_vec × v); v' = v + w t + q_vec × t
-  const tx = 2 * (qy * v[2] - qz * v[1]);
-  const ty = 2 * (qz * v[0] - qx * v[2]);
-  const tz = 2 * (qx * v[1] - qy * v[0]);
-  return [
-    v[0] + qw * tx + (qy * tz - qz * ty),
-    v[1] + qw * ty + (qz * tx - qx * tz),
-    v[2] + qw * tz + (qx * ty - qy * tx),
-  ];
-}
-
-/**
- * Hamilton product a ⊗ b of three.js-order quaternions `[x, y, z, w]`.
- * @param {ArrayLike<number>} a [x, y, z, w]
- * @param {ArrayLike<number>} b [x, y, z, w]
- * @returns {number[]} [x, y, z, w]
- */
-export function multiplyXyzw(a, b) {
-  const [ax, ay, az, aw] = [a[0], a[1], a[2], a[3]];
-  const [bx, by, bz, bw] = [b[0], b[1], b[2], b[3]];
-  return [
-    aw * bx + ax * bw + ay * bz - az * by,
-    aw * by - ax * bz + ay * bw + az * bx,
-    aw * bz + ax * by - ay * bx + az * bw,
-    aw * bw - ax * bx - ay * by - az * bz,
-  ];
-}
-
-/**
  * Yaw offset for "Recenter": a rotation about three's +y (world Up) that turns the head's nose,
  * projected on the floor, towards `toViewer` (a three.js world direction from the head to the
  * camera). A nose pointing straight up or down has no heading; the offset is then the identity.
@@ -111,7 +78,7 @@ export function multiplyXyzw(a, b) {
  * @returns {number[]} [x, y, z, w] rotation about +y
  */
 export function recenterYawOffset(qThree, toViewer) {
-  const nose = rotateVec(qThree, [1, 0, 0]);
+  const nose = vScratch.set(1, 0, 0).applyQuaternion(qScratch.set(qThree[0], qThree[1], qThree[2], qThree[3])).toArray();
   const nn = Math.hypot(nose[0], nose[2]);
   const vn = Math.hypot(toViewer[0], toViewer[2]);
   if (nn < 1e-6 || vn < 1e-6) return [0, 0, 0, 1];
@@ -123,22 +90,14 @@ export function recenterYawOffset(qThree, toViewer) {
 /**
  * Euler angles z-y'-x'' (yaw, pitch, roll) in degrees of a server quaternion `[w, x, y, z]`,
  * ENU: yaw counter-clockwise from East about Up, pitch positive nose-down (right-hand about y),
- * roll about the nose. Pitch is clamped at ±90° (gimbal lock: yaw and roll then share the turn).
+ * roll about the nose. At pitch ±90° (gimbal lock) three.js puts the whole turn into yaw, roll 0.
  * @param {ArrayLike<number>} q [w, x, y, z]
  * @returns {{yaw: number, pitch: number, roll: number}} degrees
  */
 export function eulerZyxDeg(q) {
-  const w = q[0];
-  const x = q[1];
-  const y = q[2];
-  const z = q[3];
-  const r2d = 180 / Math.PI;
-  const sp = Math.max(-1, Math.min(1, 2 * (w * y - z * x)));
-  return {
-    yaw: Math.atan2(2 * (w * z + x * y), 1 - 2 * (y * y + z * z)) * r2d,
-    pitch: Math.asin(sp) * r2d,
-    roll: Math.atan2(2 * (w * x + y * z), 1 - 2 * (x * x + y * y)) * r2d,
-  };
+  // In ENU coordinates three's 'ZYX' order is R = Rz(yaw)·Ry(pitch)·Rx(roll): x is roll, y pitch, z yaw.
+  eScratch.setFromQuaternion(qScratch.set(q[1], q[2], q[3], q[0]).normalize(), 'ZYX');
+  return { yaw: THREE.MathUtils.radToDeg(eScratch.z), pitch: THREE.MathUtils.radToDeg(eScratch.y), roll: THREE.MathUtils.radToDeg(eScratch.x) };
 }
 
 /** The head model's local axes, by the sensor axis each one shows. */

@@ -8,7 +8,7 @@ import * as THREE from 'three';
 import { OrbitControls } from 'three/addons/controls/OrbitControls.js';
 import { createHead } from './head-model.js';
 import { addLights, createWorld } from './world.js';
-import { MODEL_AXES, enuQuatToThree, multiplyXyzw, recenterYawOffset } from './frame-mapping.js';
+import { MODEL_AXES, enuQuatToThree, recenterYawOffset } from './frame-mapping.js';
 import { BridgeSocket, bridgeUrl } from './ws-client.js';
 import { StatusBar } from './status-bar.js';
 import { LogPanel } from './log-panel.js';
@@ -60,6 +60,7 @@ let lastTextMs = 0;
 let fpsFrames = 0;
 let fpsSince = 0;
 const qScratch = [0, 0, 0, 1];
+const qTurn = new THREE.Quaternion();
 
 /** Test hook (test/web/*.test.ts reads it; cheap to keep). */
 const hook = {
@@ -305,14 +306,11 @@ function onMessage(msg) {
  * @param {OrientationMessage} latest
  */
 function applyOrientation(latest) {
-  enuQuatToThree(latest.q, qScratch);
-  const q = multiplyXyzw(yawOffset, qScratch);
-  head.quaternion.set(q[0], q[1], q[2], q[3]);
-  hook.appliedQuaternion = q;
+  head.quaternion.fromArray(yawOffset).multiply(qTurn.fromArray(enuQuatToThree(latest.q, qScratch)));
+  hook.appliedQuaternion = head.quaternion.toArray();
   hook.appliedMessage = latest;
   if (latest.qPred) {
-    const p = multiplyXyzw(yawOffset, enuQuatToThree(latest.qPred));
-    ghost.quaternion.set(p[0], p[1], p[2], p[3]);
+    ghost.quaternion.fromArray(yawOffset).multiply(qTurn.fromArray(enuQuatToThree(latest.qPred, qScratch)));
     ghost.visible = true;
   } else ghost.visible = false;
 }

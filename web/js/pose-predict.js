@@ -2,12 +2,15 @@
  * Per-frame pose prediction on the page: the newest orientation message's quaternion carried
  * forward by its body rate over the horizon, q ⊗ exp(½·ω·h), the constant-rate case of the
  * server's predictOrientation (server/src/fusion/predictor.ts; test/web/pose-predict.test.ts
- * checks the two agree). Pure functions, no three.js import.
+ * checks the two agree). Pure functions; the product is three.js's.
  */
-import { enuQuatToThree, multiplyXyzw } from './frame-mapping.js';
+import * as THREE from 'three';
+import { enuQuatToThree } from './frame-mapping.js';
 
 const step = [0, 0, 0, 1];
 const base = [0, 0, 0, 1];
+const qBase = new THREE.Quaternion();
+const qStep = new THREE.Quaternion();
 
 /**
  * The orientation `q` (server order [w, x, y, z], ENU, sensor-to-earth) extrapolated by
@@ -31,5 +34,5 @@ export function predictThree(q, rate, horizonS) {
   const k = angle < 1e-8 ? 0.5 - (angle * angle) / 48 : Math.sin(angle / 2) / angle;
   // The step in ENU order [w, x, y, z], mapped like any quaternion: m·(q⊗δ)·m* = (m·q·m*)⊗(m·δ·m*).
   enuQuatToThree([Math.cos(angle / 2), rx * k, ry * k, rz * k], step);
-  return multiplyXyzw(base, step);
+  return qBase.fromArray(base).multiply(qStep.fromArray(step)).toArray();
 }

@@ -6,7 +6,7 @@
  * state (setMessage); all work happens in render(), once per frame, whatever the message rate.
  */
 import * as THREE from 'three';
-import { enuQuatToThree, multiplyXyzw, recenterYawOffset } from './frame-mapping.js';
+import { enuQuatToThree, recenterYawOffset } from './frame-mapping.js';
 import { predictThree } from './pose-predict.js';
 import { ClockOffset } from './clock-offset.js';
 import { DEFAULT_VIEWER_PARAMS, checkViewerParams, eyeFrustum } from './viewer-optics.js';
@@ -37,6 +37,8 @@ const FAR_M = 300;
  * the nose and its right (+x) towards the right ear (+z).
  */
 const CAMERA_MOUNT = new THREE.Quaternion(0, -Math.SQRT1_2, 0, Math.SQRT1_2);
+/** Scratch for the per-frame product offset ⊗ prediction. */
+const Q_TURN = new THREE.Quaternion();
 
 export class VrView {
   /**
@@ -176,9 +178,8 @@ export class VrView {
     const horizonMs = this.settings.predict ? this.settings.horizonMs : 0;
     const msg = this.latest;
     if (msg) {
-      const q = multiplyXyzw(this.yawOffset, predictThree(msg.q, msg.rate, horizonMs / 1000));
-      this.rig.quaternion.set(q[0], q[1], q[2], q[3]);
-      this.appliedQuaternion = q;
+      this.rig.quaternion.fromArray(this.yawOffset).multiply(Q_TURN.fromArray(predictThree(msg.q, msg.rate, horizonMs / 1000)));
+      this.appliedQuaternion = this.rig.quaternion.toArray();
       this.appliedMessage = msg;
       this.figures.poseAgeMs = nowEpochMs - this.clock.offsetMs - msg.tHostMs;
     }
