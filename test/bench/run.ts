@@ -20,6 +20,8 @@ import { DEFAULT_FILTER_NAME } from '../../server/src/fusion/filter-registry.js'
 import { synthDump } from '../../server/src/dataset/synth-dump.js';
 import { createFilter, listFilters } from '../../server/src/fusion/filter-registry.js';
 import type { Vec3 } from '../../server/src/math/vec3.js';
+import type { Quat } from '../../server/src/math/quat.js';
+import type { VqfFilter } from '../../server/src/fusion/vqf-filter.js';
 import { openPtyPair } from '../helpers/pty.js';
 import { infoBytes, sampleBytes } from './device-frames.js';
 import { benchCourseEndpoint } from './course-endpoint.js';
@@ -101,7 +103,13 @@ function benchFusion(): void {
   }
 }
 
-/** TS VQF (default params) against the authors' C++ VQF, both over the same samples, mag on every sample. */
+/**
+ * TS VQF (default params) against the authors' C++ VQF over the same samples, mag on every sample,
+ * like with like: per sample both update and write the 6D and 9D quaternions and the bias sigma
+ * into preallocated arrays (the C++ updateBatch also writes delta, bias and flags), both timed in
+ * process CPU time, in interleaved rounds (C++, TS, C++, ...) so a load change hits both; the
+ * figure is the median of the rounds' ratios.
+ */
 function benchVqfReference(): void {
   const probe = spawnSync('python3', ['-c', 'import vqf, numpy'], { encoding: 'utf8' });
   if (probe.status !== 0) {
@@ -122,27 +130,43 @@ function benchVqfReference(): void {
   }
   const file = join(mkdtempSync(join(tmpdir(), 'imu-bench-vqf-')), 'samples.f64');
   writeFileSync(file, rows);
-  const py = spawnSync('python3', ['test/bench/vqf_cpp_bench.py', file, String(ts)], { encoding: 'utf8' });
-  const cpp = Number(/NS_PER_UPDATE (\S+)/.exec(py.stdout)?.[1]);
+  const out6 = new Float64Array(4 * n), out9 = new Float64Array(4 * n), outSigma = new Float64Array(n);
   const g: Vec3 = [0, 0, 0], a: Vec3 = [0, 0, 0], m: Vec3 = [0, 0, 0];
-  let best = Infinity;
-  for (let r = 0; r < 3; r++) {
-    const f = createFilter('vqf');
-    const t0 = process.hrtime.bigint();
+  const q6: Quat = [1, 0, 0, 0], q9: Quat = [1, 0, 0, 0];
+  const runTs = (): number => {
+    const f = createFilter('vqf') as VqfFilter;
+    const c0 = process.cpuUsage();
     for (let k = 0; k < n; k++) {
       const o = 9 * k;
       g[0] = rows[o]; g[1] = rows[o + 1]; g[2] = rows[o + 2];
       a[0] = rows[o + 3]; a[1] = rows[o + 4]; a[2] = rows[o + 5];
       m[0] = rows[o + 6]; m[1] = rows[o + 7]; m[2] = rows[o + 8];
       f.update(g, a, m, ts);
+      f.getQuat6D(q6);
+      f.getQuat(q9);
+      out6[4 * k] = q6[0]; out6[4 * k + 1] = q6[1]; out6[4 * k + 2] = q6[2]; out6[4 * k + 3] = q6[3];
+      out9[4 * k] = q9[0]; out9[4 * k + 1] = q9[1]; out9[4 * k + 2] = q9[2]; out9[4 * k + 3] = q9[3];
+      outSigma[k] = f.getBiasSigma();
     }
-    best = Math.min(best, Number(process.hrtime.bigint() - t0) / n);
+    const c = process.cpuUsage(c0);
+    return ((c.user + c.system) * 1000) / n;
+  };
+  runTs(); // warm-up: JIT
+  const rounds = 5;
+  const tsNs: number[] = [], cppNs: number[] = [];
+  for (let r = 0; r < rounds; r++) {
+    const py = spawnSync('python3', ['test/bench/vqf_cpp_bench.py', file, String(ts)], { encoding: 'utf8' });
+    const cpp = Number(/NS_PER_UPDATE (\S+)/.exec(py.stdout)?.[1]);
+    if (!Number.isFinite(cpp)) {
+      line(`vqf TS vs reference C++: reference C++ failed: ${py.stderr.trim().split('\n').pop() ?? ''}`);
+      return;
+    }
+    cppNs.push(cpp);
+    tsNs.push(runTs());
   }
-  if (!Number.isFinite(cpp)) {
-    line(`vqf TS ${best.toFixed(0)} ns/update; reference C++ failed: ${py.stderr.trim().split('\n').pop() ?? ''}`);
-    return;
-  }
-  line(`vqf TS vs reference C++ (${n / 1e6} M samples of ${trial.name}, mag every sample, best of 3): TS ${best.toFixed(0)} ns/update, C++ updateBatch ${cpp.toFixed(0)} ns/update, ratio TS/C++ ${(best / cpp).toFixed(2)} (target ≤ 1.0)`);
+  const median = (x: number[]): number => [...x].sort((p, q) => p - q)[x.length >> 1];
+  const ratio = median(tsNs.map((t, i) => t / cppNs[i]));
+  line(`vqf TS vs reference C++ (${n / 1e6} M samples of ${trial.name}, mag every sample, update + 6D/9D quaternion + bias sigma out, CPU time, ${rounds} interleaved rounds): TS ${median(tsNs).toFixed(0)} ns/update [${tsNs.map((x) => x.toFixed(0)).join(' ')}], C++ updateBatch ${median(cppNs).toFixed(0)} ns/update [${cppNs.map((x) => x.toFixed(0)).join(' ')}], ratio TS/C++ ${ratio.toFixed(2)} (median of rounds; target ≤ 1.0)`);
 }
 
 const BRIDGES = { ours: 'test/bench/bridge-child.ts', bare: 'test/bench/bare-bridge.ts' } as const;

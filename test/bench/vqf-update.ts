@@ -1,9 +1,11 @@
 /**
  * Micro-benchmark of the default filter's update (issue 12 item 5): ns per update of VqfFilter in
  * 9D (magnetometer every third sample, as the product's 100 Hz AK8963 under a faster IMU) and 6D
- * on a real trial, and the heap allocated per update (0 expected). `npm run bench` prints it
- * beside the reference C++ VQF's time; run alone with `npx tsx --expose-gc test/bench/vqf-update.ts`.
+ * on a real trial, and the bytes allocated per update (0 expected): V8's sampling heap profiler,
+ * counting objects a minor GC already collected too (a heap-growth check misses garbage, such as a
+ * number boxed for a call V8 did not inline). Run alone: `npx tsx test/bench/vqf-update.ts`.
  */
+import { Session } from 'node:inspector';
 import { readTrial } from '../../server/src/dataset/trial-reader.js';
 import { VqfFilter } from '../../server/src/fusion/vqf-filter.js';
 import type { Vec3 } from '../../server/src/math/vec3.js';
@@ -11,7 +13,7 @@ import type { Vec3 } from '../../server/src/math/vec3.js';
 /** One mode's figures. */
 export interface VqfUpdateFigures {
   nsPerUpdate: number;
-  /** Heap growth per update over the timed run after a GC, bytes (only meaningful with --expose-gc). */
+  /** Bytes allocated per update in the filter's code over the timed run (sampled every 256 B). */
   bytesPerUpdate: number;
 }
 
@@ -20,7 +22,6 @@ export function benchVqfUpdate(trialPath: string, count = 1_000_000, runs = 5): 
   const trial = readTrial(trialPath);
   const n = trial.length;
   const g: Vec3 = [0, 0, 0], a: Vec3 = [0, 0, 0], m: Vec3 = [0, 0, 0];
-  const gc = (globalThis as { gc?: () => void }).gc;
   const once = (useMag: boolean): VqfUpdateFigures => {
     const f = new VqfFilter();
     const loop = (k0: number, k1: number): void => {
@@ -33,13 +34,10 @@ export function benchVqfUpdate(trialPath: string, count = 1_000_000, runs = 5): 
       }
     };
     loop(0, 50_000); // warm-up: JIT and the coefficient set-up
-    gc?.();
-    const heap0 = process.memoryUsage().heapUsed;
     const t0 = process.hrtime.bigint();
     loop(50_000, 50_000 + count);
     const ns = Number(process.hrtime.bigint() - t0);
-    const heap1 = process.memoryUsage().heapUsed;
-    return { nsPerUpdate: ns / count, bytesPerUpdate: (heap1 - heap0) / count };
+    return { nsPerUpdate: ns / count, bytesPerUpdate: allocatedPerCall(() => loop(0, 100_000)) / 100_000 };
   };
   const median = (useMag: boolean): VqfUpdateFigures => {
     const r = Array.from({ length: runs }, () => once(useMag)).sort((x, y) => x.nsPerUpdate - y.nsPerUpdate);
@@ -48,9 +46,30 @@ export function benchVqfUpdate(trialPath: string, count = 1_000_000, runs = 5): 
   return { '9D': median(true), '6D': median(false) };
 }
 
+/** Bytes `f` allocates in server/src/fusion/ code (sampled, including objects already collected). */
+function allocatedPerCall(f: () => void): number {
+  const session = new Session();
+  session.connect();
+  let bytes = 0;
+  // The in-process session answers synchronously.
+  session.post('HeapProfiler.startSampling', { samplingInterval: 256, includeObjectsCollectedByMinorGC: true, includeObjectsCollectedByMajorGC: true });
+  f();
+  session.post('HeapProfiler.stopSampling', (err, res) => {
+    if (err) throw err;
+    const walk = (node: typeof res.profile.head, inFilter: boolean): void => {
+      const here = inFilter || node.callFrame.url.includes('/server/src/fusion/');
+      if (here) bytes += node.selfSize;
+      for (const child of node.children) walk(child, here);
+    };
+    walk(res.profile.head, false);
+  });
+  session.disconnect();
+  return bytes;
+}
+
 if (process.argv[1]?.endsWith('vqf-update.ts')) {
   const r = benchVqfUpdate('data/broad/21_undisturbed_fast_combined.csv.gz');
   for (const mode of ['9D', '6D'] as const) {
-    process.stdout.write(`vqf ${mode}: ${r[mode].nsPerUpdate.toFixed(0)} ns/update, ${r[mode].bytesPerUpdate.toFixed(3)} B/update heap growth\n`);
+    process.stdout.write(`vqf ${mode}: ${r[mode].nsPerUpdate.toFixed(0)} ns/update, ${r[mode].bytesPerUpdate.toFixed(3)} B/update allocated\n`);
   }
 }

@@ -12,7 +12,10 @@ const dt = 0.01;
 
 function feed(d: MagDisturbanceDetector, seconds: number, field: Vec3, rate = 0): number {
   let k = 0;
-  for (let i = 0; i < seconds / dt; i++) k = d.update(field, dt, rate);
+  for (let i = 0; i < seconds / dt; i++) {
+    d.update(field, [rate, 0, 0]);
+    k = d.gain;
+  }
   return k;
 }
 

@@ -48,8 +48,10 @@ export class ButterworthLowpass {
     this.tau = tau;
     this.dt = dt;
     if (!(tau > 0)) {
+      // Pass-through: no state; a later tau > 0 starts with the averaging again.
       this.b0 = 1;
       this.b1 = this.b2 = this.a1 = this.a2 = 0;
+      this.reset();
       return;
     }
     // Bilinear transform of a 2nd-order Butterworth with cut-off fc = √2 / (2π τ).
@@ -70,35 +72,41 @@ export class ButterworthLowpass {
 
   /** Filters one sample `x` (length ≥ channels) into `out`; non-allocating. */
   step(x: ArrayLike<number>, out: { [i: number]: number }): void {
+    if (!this.running) {
+      this.startStep(x, out);
+      return;
+    }
+    const n = this.channels;
+    const z = this.z;
+    const b0 = this.b0, b1 = this.b1, b2 = this.b2, a1 = this.a1, a2 = this.a2;
+    for (let i = 0, j = 0; i < n; i++, j += 2) {
+      const xi = x[i];
+      const y = b0 * xi + z[j];
+      z[j] = b1 * xi - a1 * y + z[j + 1];
+      z[j + 1] = b2 * xi - a2 * y;
+      out[i] = y;
+    }
+  }
+
+  /** {@link step} before the filter runs: pass-through (tau 0) or the start-up averaging. */
+  private startStep(x: ArrayLike<number>, out: { [i: number]: number }): void {
     const n = this.channels;
     if (!(this.tau > 0)) {
       for (let i = 0; i < n; i++) out[i] = x[i];
       return;
     }
-    if (!this.running) {
-      this.count++;
-      this.elapsed += this.dt;
-      for (let i = 0; i < n; i++) {
-        this.sum[i] += x[i];
-        out[i] = this.sum[i] / this.count;
-      }
-      if (this.elapsed >= this.tau) {
-        for (let i = 0; i < n; i++) this.initialise(i, out[i]);
-        this.running = true;
-        this.count = 0;
-        this.elapsed = 0;
-        this.sum.fill(0);
-      }
-      return;
-    }
-    const z = this.z;
-    const b0 = this.b0, b1 = this.b1, b2 = this.b2, a1 = this.a1, a2 = this.a2;
+    this.count++;
+    this.elapsed += this.dt;
     for (let i = 0; i < n; i++) {
-      const xi = x[i];
-      const y = b0 * xi + z[2 * i];
-      z[2 * i] = b1 * xi - a1 * y + z[2 * i + 1];
-      z[2 * i + 1] = b2 * xi - a2 * y;
-      out[i] = y;
+      this.sum[i] += x[i];
+      out[i] = this.sum[i] / this.count;
+    }
+    if (this.elapsed >= this.tau) {
+      for (let i = 0; i < n; i++) this.initialise(i, out[i]);
+      this.running = true;
+      this.count = 0;
+      this.elapsed = 0;
+      this.sum.fill(0);
     }
   }
 
@@ -131,5 +139,6 @@ export class ButterworthLowpass {
     this.count = Number(s.count);
     this.elapsed = Number(s.elapsed);
     this.running = Boolean(s.running);
+    if (!(this.tau > 0)) this.reset();
   }
 }

@@ -56,9 +56,10 @@ export class GyroBiasEstimator {
   private wVertical = 0;
   private wRest = 0;
   private dt = 0;
-  // scratch
-  private readonly r = new Float64Array(9);
-  private readonly rb = new Float64Array(2);
+  // scratch: plain arrays like the other inputs of the shared ButterworthLowpass.step, so its element
+  // accesses see one kind (a Float64Array here made them polymorphic for every filter)
+  private readonly r: number[] = [0.5, 0, 0, 0, 0.5, 0, 0, 0, 0.5];
+  private readonly rb: number[] = [0.5, 0.5];
 
   /** `dt`: accelerometer sample period, s. */
   constructor(cfg: GyroBiasConfig, dt: number) {
@@ -210,7 +211,7 @@ export class GyroBiasEstimator {
 }
 
 /** Row-major rotation matrix of unit `q` (sensor to earth). */
-function quatToMatrix(q: Readonly<Quat>, m: Float64Array): void {
+function quatToMatrix(q: Readonly<Quat>, m: number[]): void {
   const w = q[0], x = q[1], y = q[2], z = q[3];
   m[0] = 1 - 2 * (y * y + z * z);
   m[1] = 2 * (x * y - w * z);

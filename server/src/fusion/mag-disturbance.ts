@@ -101,10 +101,14 @@ export class MagDisturbanceDetector {
   private headVar = -1;
   private verifyT = 0;
   private kHead = 0;
+  private dt = 0;
+  /** Heading of the last field in the 6D earth frame, atan2(x, y), rad. */
+  heading = 0;
 
   /** `dt`: mag sample period, s. */
   constructor(cfg: MagDisturbanceConfig, dt: number) {
     this.cfg = { ...cfg };
+    this.dt = dt;
     this.filter = new ButterworthLowpass(2, cfg.currentTau, dt);
     this.kRef = gainFromTau(cfg.refTau, dt);
     this.kHead = gainFromTau(cfg.trustHeadingTau, dt);
@@ -114,6 +118,7 @@ export class MagDisturbanceDetector {
   /** New settings and/or mag sample period `dt` s. */
   configure(cfg: MagDisturbanceConfig, dt: number): void {
     this.cfg = { ...cfg };
+    this.dt = dt;
     this.filter.configure(cfg.currentTau, dt);
     this.kRef = gainFromTau(cfg.refTau, dt);
     this.kHead = gainFromTau(cfg.trustHeadingTau, dt);
@@ -130,14 +135,20 @@ export class MagDisturbanceDetector {
   }
 
   /**
-   * Feeds one field sample `magEarth` (µT, 6D earth frame, non-zero) taken `dt` s after the last,
-   * with the current low-passed rate norm `gyrRate` rad/s; returns the factor (0…1) for the heading gain.
+   * Feeds one field sample `magEarth` (µT, 6D earth frame, non-zero) taken one mag period after the
+   * last, with the low-passed gyro `gyrLp` rad/s; the factor (0…1) for the heading gain is then
+   * {@link gain}, the field's heading {@link heading}. Arguments and results are arrays and fields,
+   * not numbers: a call V8 does not inline boxes each number passed or returned (an allocation).
    */
-  update(magEarth: Readonly<Vec3>, dt: number, gyrRate: number): number {
+  update(magEarth: Readonly<Vec3>, gyrLp: Readonly<Vec3>): void {
     const c = this.cfg;
+    const dt = this.dt;
+    const gyrRate = Math.sqrt(gyrLp[0] * gyrLp[0] + gyrLp[1] * gyrLp[1] + gyrLp[2] * gyrLp[2]);
+    this.heading = Math.atan2(magEarth[0], magEarth[1]);
     const norm = Math.sqrt(magEarth[0] * magEarth[0] + magEarth[1] * magEarth[1] + magEarth[2] * magEarth[2]);
     this.normDip[0] = norm;
-    this.normDip[1] = -Math.asin(Math.max(-1, Math.min(1, magEarth[2] / norm)));
+    const sinDip = magEarth[2] / norm;
+    this.normDip[1] = -Math.asin(sinDip > 1 ? 1 : sinDip < -1 ? -1 : sinDip);
     this.filter.step(this.normDip, this.normDip);
     const n = this.normDip[0];
     const d = this.normDip[1];
@@ -188,16 +199,17 @@ export class MagDisturbanceDetector {
       this.rejectT = Math.max(this.rejectT - c.rejectionFactor * dt, 0);
       binary = 1;
     }
-    if (!c.graded) {
-      this.trust = binary;
-      return binary;
-    }
-    return this.gradedTrust(magEarth, n, d, dt);
+    if (c.graded) this.gradedTrust();
+    else this.trust = binary;
   }
 
   /** Graded trust from the size of the deviation, the field heading's steadiness and the time since a disturbance. */
-  private gradedTrust(magEarth: Readonly<Vec3>, n: number, d: number, dt: number): number {
+  private gradedTrust(): void {
     const c = this.cfg;
+    const dt = this.dt;
+    const n = this.normDip[0];
+    const d = this.normDip[1];
+    const psi = this.heading;
     // Size: deviation as a ratio of the tolerances; no reference yet means no trusted field.
     let w = 0;
     let x = Infinity;
@@ -213,7 +225,6 @@ export class MagDisturbanceDetector {
     if (this.disturbed && this.rejectT > c.maxRejectionTime && w < 1 / c.rejectionFactor) w = 1 / c.rejectionFactor;
     // Agreement with the gyro: in the gyro-propagated frame a homogeneous field keeps its heading;
     // one that swings with the sensor's rotation does not.
-    const psi = Math.atan2(magEarth[0], magEarth[1]);
     if (this.headVar < 0) {
       this.headMean = psi;
       this.headVar = 0;
@@ -234,7 +245,6 @@ export class MagDisturbanceDetector {
     } else {
       this.trust = w;
     }
-    return this.trust;
   }
 
   reset(): void {

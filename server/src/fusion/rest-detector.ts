@@ -61,7 +61,8 @@ export class RestDetector {
     this.gyrFilter.step(gyr, lp);
     const dx = gyr[0] - lp[0], dy = gyr[1] - lp[1], dz = gyr[2] - lp[2];
     const m = this.cfg.maxBias;
-    if (dx * dx + dy * dy + dz * dz >= this.cfg.thGyr * this.cfg.thGyr || Math.abs(lp[0]) > m || Math.abs(lp[1]) > m || Math.abs(lp[2]) > m) {
+    const th = this.cfg.thGyr;
+    if (dx * dx + dy * dy + dz * dz >= th * th || Math.abs(lp[0]) > m || Math.abs(lp[1]) > m || Math.abs(lp[2]) > m) {
       this.restT = 0;
       this.rest = false;
     }

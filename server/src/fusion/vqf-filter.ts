@@ -8,7 +8,6 @@
  * - δ: heading offset from the magnetometer (τ_mag), muted while the field is disturbed.
  * Rest detection and a Kalman bias estimate (at rest and in motion) remove gyro bias.
  */
-import { wrapAngle } from '../math/angle.js';
 import type { OrientationFilter, FilterFlags } from './orientation-filter.js';
 import { quatMultiply, type Quat } from '../math/quat.js';
 import type { Vec3 } from '../math/vec3.js';
@@ -364,21 +363,30 @@ export class VqfFilter implements OrientationFilter {
     const me = this.v;
     rotate(this.accQuat, magI, me);
     let k = this.kMag;
+    let heading: number;
     if (this.params.magDistRejectionEnabled) {
-      const g = this.restDetector.gyrLp;
-      const rate = Math.sqrt(g[0] * g[0] + g[1] * g[1] + g[2] * g[2]);
-      k *= this.magDetector.update(me, this.magDt, rate);
+      this.magDetector.update(me, this.restDetector.gyrLp);
+      k *= this.magDetector.gain;
+      heading = this.magDetector.heading;
+    } else {
+      heading = Math.atan2(me[0], me[1]);
     }
     if (me[0] === 0 && me[1] === 0) return; // field straight up or down: no heading information
-    let dis = Math.atan2(me[0], me[1]) - this.delta;
-    dis = wrapAngle(dis);
+    // Angles wrapped to (−π, π] by one 2π step (both sums are within (−2π, 2π]), written out: a
+    // wrapAngle call V8 does not inline here boxes its argument and result, two allocations per sample.
+    let dis = heading - this.delta;
+    if (dis > Math.PI) dis -= 2 * Math.PI;
+    else if (dis <= -Math.PI) dis += 2 * Math.PI;
     // Fast start: the N-th mag sample gets at least gain 1/N (a running mean) until τ_mag is reached.
     if (this.kMagInit !== 0) {
       if (k < this.kMagInit) k = this.kMagInit;
       this.kMagInit = this.kMagInit / (this.kMagInit + 1);
       if (this.kMagInit * this.params.tauMag < this.magDt) this.kMagInit = 0;
     }
-    this.delta = wrapAngle(this.delta + k * dis);
+    let delta = this.delta + k * dis;
+    if (delta > Math.PI) delta -= 2 * Math.PI;
+    else if (delta <= -Math.PI) delta += 2 * Math.PI;
+    this.delta = delta;
   }
 
   /** q_acc ⊗ q_gyr into `out`. */
@@ -386,6 +394,7 @@ export class VqfFilter implements OrientationFilter {
     return quatMultiply(this.accQuat, this.gyrQuat, out);
   }
 
+  // The outputs are products of unit quaternions (each normalised in its update): unit to rounding, not normalised again.
   getQuat(out: Quat = [1, 0, 0, 0]): Quat {
     this.quat6D(out);
     const c = Math.cos(this.delta / 2);
@@ -394,15 +403,16 @@ export class VqfFilter implements OrientationFilter {
     const x = c * out[1] - s * out[2];
     const y = c * out[2] + s * out[1];
     const z = c * out[3] + s * out[0];
-    setNormalized(out, w, x, y, z);
+    out[0] = w;
+    out[1] = x;
+    out[2] = y;
+    out[3] = z;
     return out;
   }
 
   /** The estimate without magnetometer heading (δ = 0), `[w, x, y, z]`. */
   getQuat6D(out: Quat = [1, 0, 0, 0]): Quat {
-    this.quat6D(out);
-    setNormalized(out, out[0], out[1], out[2], out[3]);
-    return out;
+    return this.quat6D(out);
   }
 
   getRate(out: Vec3 = [0, 0, 0]): Vec3 {
