@@ -12,6 +12,7 @@ import { findTeensy, listPorts } from '../sources/port-finder.js';
 import { DEFAULT_FILTER_NAME, listFilters } from '../fusion/filter-registry.js';
 import { isLoopbackHost } from '../loopback-host.js';
 import { startBridge } from '../server/bridge.js';
+import { DEFAULT_WS_HUB_OPTIONS } from '../server/ws-hub.js';
 import { PACKAGE_ROOT, packagePath } from '../package-info.js';
 import { vrViewUrls } from '../server/vr-link.js';
 import { qrSymbol, qrTerminal } from '../server/qr-code.js';
@@ -37,6 +38,7 @@ interface ServeOptions {
   simulate?: boolean | string;
   auto?: boolean;
   httpPort: string;
+  maxClients: string;
   host: string;
   filter: string;
   allowOrigin: string[];
@@ -81,6 +83,7 @@ export function registerServeCommand(program: Command, io: CliIo): void {
     .option('--course-ws [port]', `the course pages' WebSocket: their text lines (QC, QG, EA, FLAT) from our fusion, or a course board's own lines (default port ${COURSE_WS_DEFAULT_PORT})`)
     .option('--course-rate <hz>', 'course endpoint: lines per second computed from our fusion', '100')
     .option('--course-mode <n>', 'course endpoint: stream mode of the computed lines (1 FLAT, 2 THREED, 3 GYR, 4 ACC, 5 QC, 0 nReads/sec)', '2')
+    .option('--max-clients <n>', 'most page clients connected at once (1..1000); one more is refused with IMU_ERR_TOO_MANY_CLIENTS', String(DEFAULT_WS_HUB_OPTIONS.maxClients))
     .option('--course-dir <dir>', "serve a course folder (the course's pages) at /course/ of the bridge's own origin")
     .action(async (o: ServeOptions, cmd: Command) => {
       await serve(o, io, cmd.getOptionValueSource('recordDir') === 'cli');
@@ -93,6 +96,7 @@ async function serve(o: ServeOptions, io: CliIo, recordDirGiven: boolean): Promi
   if (chosen === 0) throw new UsageError('no source: give --port PATH, --replay FILE, --simulate or --auto');
   const httpPort = numberOption('http-port', o.httpPort, 0, 65535, true);
   const speed = numberOption('speed', o.speed, 0.1, 10);
+  const maxClients = numberOption('max-clients', o.maxClients, 1, 1000, true);
   if (!listFilters().some((f) => f.name === o.filter)) {
     throw new UsageError(`option '--filter': unknown filter '${o.filter}' (valid: ${listFilters().map((f) => f.name).join(', ')})`);
   }
@@ -154,6 +158,7 @@ async function serve(o: ServeOptions, io: CliIo, recordDirGiven: boolean): Promi
     recordDir: o.recordDir,
     calibrationStore: new CalibrationStore(),
     outputs,
+    hub: { maxClients },
     ...(o.courseDir !== undefined ? { courseDir: resolve(o.courseDir) } : {}),
     ...(course !== undefined ? { course } : {}),
     log,

@@ -20,8 +20,10 @@ export interface DeviceSessionHandlers {
   sample(s: ImuSample): void;
   /** Every info frame; `changed` when its configuration differs from the previous one. */
   info(info: InfoFrame, changed: boolean): void;
-  /** Device log frames and decode problems (already throttled by the caller if needed). */
+  /** Decode problems (already throttled by the caller if needed), and device log frames unless {@link deviceLog} is given. */
   log(level: LogLevel, message: string, code?: ImuErrorCode): void;
+  /** A device log frame's line (`device: TEXT`), for a caller that budgets them apart from its own lines. */
+  deviceLog?(level: LogLevel, message: string): void;
   /** The device was reset (seq went backwards). */
   reset(): void;
   /** A course text-stream record. */
@@ -202,7 +204,7 @@ export class DeviceSession {
         this.h.unsupported?.(f);
         return;
       case 'log':
-        this.h.log(LEVELS[f.level] ?? 'info', `device: ${f.text}`);
+        (this.h.deviceLog ?? this.h.log)(LEVELS[f.level] ?? 'info', `device: ${f.text}`);
         return;
       case 'ack':
         this.h.ack?.(f);

@@ -19,6 +19,9 @@ import { clipText } from '../protocol/unit-converter.js';
 import type { HostCommand } from '../protocol/frames.js';
 import { FilterBank } from './filter-bank.js';
 import { LogThrottle } from './log-throttle.js';
+import { BroadcastCoalescer, type BroadcastCoalescerOptions } from './broadcast-coalescer.js';
+import { LineBudget } from './line-budget.js';
+import { systemClock } from '../clock.js';
 import { PlotDecimator } from './plot-decimator.js';
 import { RateMeter } from './rate-meter.js';
 import { Recorder } from './recorder.js';
@@ -32,6 +35,10 @@ import type { OrientationOutput, OrientationUpdate } from './orientation-output.
 import { CourseBoardControl } from './course-board-control.js';
 
 const NO_ACC: Readonly<Vec3> = Object.freeze([0, 0, 0]) as Readonly<Vec3>;
+
+/** Device log frame lines passed on per second (sustained) and at once (burst); beyond, summarised. */
+const DEVICE_LOG_PER_S = 5;
+const DEVICE_LOG_BURST = 20;
 
 /** Where the pipeline's messages go (the WebSocket hub, or a test double). */
 export interface MessageSink {
@@ -65,6 +72,8 @@ export interface PipelineOptions {
   log?: (level: LogLevel, message: string, code?: ImuErrorCode) => void;
   /** Device link tuning (timeouts, timers); tests. */
   link?: Partial<DeviceLinkOptions>;
+  /** How status and log broadcasts are coalesced (issue 10: N clients must not multiply traffic); tests. */
+  coalesce?: Partial<BroadcastCoalescerOptions>;
 }
 
 /** Defaults of {@link PipelineOptions}. */
@@ -94,10 +103,14 @@ export class Pipeline {
   private readonly decimator = new PlotDecimator();
   private readonly rate = new RateMeter();
   private readonly throttle = new LogThrottle();
+  /** Status at most every 100 ms and a log-line budget, whatever the number of clients and commands. */
+  private readonly coalescer: BroadcastCoalescer;
+  /** Device log frames: a budget of their own, so a chatty or hostile device cannot crowd out the bridge's lines. */
+  private readonly deviceLines: LineBudget;
   private readonly textView = new TextStreamView();
   /** A course board's firmware, mode and bias lines; selects a streaming mode when it shows INFO. */
   readonly course: CourseBoardControl;
-  private readonly opts: Required<Omit<PipelineOptions, 'log' | 'link'>>;
+  private readonly opts: Required<Omit<PipelineOptions, 'log' | 'link' | 'coalesce'>>;
   /** The two-way device link: handshake and device commands. */
   readonly link: DeviceLink;
   /** Clip bits of the latest clipped sample and its device time, s. */
@@ -137,9 +150,19 @@ export class Pipeline {
     readonly source: ByteSource,
     options: PipelineOptions = {},
   ) {
-    const { log, link, ...rest } = options;
+    const { log, link, coalesce, ...rest } = options;
     this.opts = { ...DEFAULT_PIPELINE_OPTIONS, ...rest };
     this.serverLog = log ?? (() => undefined);
+    this.coalescer = new BroadcastCoalescer(
+      {
+        sendStatus: () => this.sink?.broadcast(this.status()),
+        sendLog: (level, message, code) => this.sink?.broadcast(code === undefined ? { type: 'log', level, message } : { type: 'log', level, message, code }),
+      },
+      coalesce,
+    );
+    this.deviceLines = new LineBudget(DEVICE_LOG_PER_S, DEVICE_LOG_BURST, coalesce?.clock ?? systemClock, (n) =>
+      this.log('warn', `device: ${n} more log line${n === 1 ? '' : 's'} from the device not shown (more than ${DEVICE_LOG_PER_S} lines/s)`),
+    );
     this.link = new DeviceLink(source, { log: (level, message, code) => this.log(level, message, code), changed: () => this.pushStatus() }, link);
     this.bank = new FilterBank({ filter: this.opts.filter, useMag: this.opts.useMag });
     const store = this.opts.calibrationStore;
@@ -166,6 +189,9 @@ export class Pipeline {
         }
       },
       log: (level, message, code) => this.log(level, message, code),
+      deviceLog: (level, message) => {
+        if (this.deviceLines.offer()) this.log(level, message);
+      },
       reset: () => this.rate.reset(),
       text: (r) => this.textRecord(r),
       ack: (a) => this.link.ack(a),
@@ -202,6 +228,8 @@ export class Pipeline {
     this.source.off('end', this.onEnd);
     this.source.off('loop', this.onLoop);
     this.calibration.close();
+    this.coalescer.close();
+    this.deviceLines.close();
     this.link.stop();
     await this.source.stop();
     const closed = await this.recorder.close();
@@ -486,7 +514,7 @@ export class Pipeline {
   }
 
   private pushStatus(): void {
-    this.sink?.broadcast(this.status());
+    this.coalescer.status();
   }
 
   private pushPlot(): void {
@@ -501,6 +529,6 @@ export class Pipeline {
       message = line.message;
     }
     this.serverLog(level, message, code);
-    this.sink?.broadcast(code === undefined ? { type: 'log', level, message } : { type: 'log', level, message, code });
+    this.coalescer.log(level, message, code);
   }
 }

@@ -5,7 +5,9 @@
 import type { IncomingMessage } from 'node:http';
 import type { Duplex } from 'node:stream';
 import { WebSocketServer, WebSocket, type RawData } from 'ws';
-import { ImuError, type ImuErrorCode } from '../errors.js';
+import { randomBytes } from 'node:crypto';
+import { ImuError, checkOption, type ImuErrorCode } from '../errors.js';
+import { systemClock, type Clock, type TimerHandle } from '../clock.js';
 import { MAX_MESSAGE_BYTES, type AnyCommandResult, type Command, type CommandId, type HelloMessage, type LogLevel, type ReplyMessage, type ServerMessage } from '../contract/ws-messages.js';
 import { parseClientMessage } from '../contract/parse-command.js';
 import { TokenBucket } from './token-bucket.js';
@@ -42,7 +44,17 @@ export interface WsHubOptions {
   commandsPerS?: number;
   /** Token bucket size. Default 50. */
   commandBurst?: number;
+  /** Most clients connected at once (`--max-clients`); one more is closed with {@link TOO_MANY_CLIENTS_CLOSE}. Default 16. */
+  maxClients?: number;
+  /** Time and timers of the heartbeat. Default the system clock. */
+  clock?: Clock;
 }
+
+/**
+ * WebSocket close code of a refused extra client: 1013 "Try Again Later" (RFC 6455 §7.4, IANA
+ * registry); the close reason starts with IMU_ERR_TOO_MANY_CLIENTS.
+ */
+export const TOO_MANY_CLIENTS_CLOSE = 1013;
 
 /** Defaults of {@link WsHubOptions}. */
 export const DEFAULT_WS_HUB_OPTIONS: Readonly<Required<WsHubOptions>> = Object.freeze({
@@ -55,6 +67,8 @@ export const DEFAULT_WS_HUB_OPTIONS: Readonly<Required<WsHubOptions>> = Object.f
   probeEveryBytes: 8 * 1024,
   commandsPerS: 50,
   commandBurst: 50,
+  maxClients: 16,
+  clock: systemClock,
 });
 
 /** What the hub needs from the bridge. */
@@ -71,6 +85,8 @@ interface Client {
   id: number;
   ws: WebSocket;
   alive: boolean;
+  /** Payload of the ping awaiting its pong, or null. */
+  ping: Buffer | null;
   bucket: TokenBucket;
   /** Newest droppable message not yet sent because the client was congested. */
   pending: Buffer | null;
@@ -90,7 +106,7 @@ export class WsHub {
   private readonly opts: Required<WsHubOptions>;
   private readonly wss: WebSocketServer;
   private readonly clients = new Map<number, Client>();
-  private readonly timer: NodeJS.Timeout;
+  private readonly timer: TimerHandle;
   private nextId = 1;
   private readonly origins: Set<string>;
   private readonly onUpgrade: (req: IncomingMessage, socket: Duplex, head: Buffer) => void;
@@ -107,8 +123,10 @@ export class WsHub {
     this.wss = new WebSocketServer({ noServer: true, maxPayload: MAX_MESSAGE_BYTES, perMessageDeflate: false, clientTracking: false });
     this.onUpgrade = (req, socket, head) => this.upgrade(req, socket, head);
     http.server.on('upgrade', this.onUpgrade);
-    this.timer = setInterval(() => this.heartbeat(), this.opts.heartbeatMs);
-    this.timer.unref();
+    checkOption(Number.isInteger(this.opts.maxClients) && this.opts.maxClients >= 1, 'maxClients', 'must be an integer ≥ 1');
+    this.timer = this.opts.clock.setInterval(() => this.heartbeat(), this.opts.heartbeatMs);
+    // The heartbeat alone must not keep a process alive that has nothing else to do.
+    if (this.opts.clock === systemClock) (this.timer as unknown as NodeJS.Timeout).unref();
   }
 
   /** Number of connected clients. */
@@ -155,7 +173,7 @@ export class WsHub {
 
   /** Closes every client and detaches from the HTTP server. */
   async close(): Promise<void> {
-    clearInterval(this.timer);
+    this.opts.clock.clearInterval(this.timer);
     this.http.server.off('upgrade', this.onUpgrade);
     for (const c of this.clients.values()) c.ws.terminate();
     this.clients.clear();
@@ -209,11 +227,23 @@ export class WsHub {
   }
 
   private accept(ws: WebSocket): void {
-    const c: Client = { id: this.nextId++, ws, alive: true, bucket: new TokenBucket(this.opts.commandsPerS, this.opts.commandBurst), pending: null, sentBytes: 0, readBytes: 0, probes: [], nextProbeId: 1 };
+    if (this.clients.size >= this.opts.maxClients) {
+      // Told in the close frame (the page shows it) rather than a bare HTTP error the browser hides.
+      const message = `at most ${this.opts.maxClients} clients at once (--max-clients); close another page or tab`;
+      this.refusedLog('IMU_ERR_TOO_MANY_CLIENTS', `refused a WebSocket client: ${message}`);
+      ws.on('error', () => ws.terminate());
+      ws.close(TOO_MANY_CLIENTS_CLOSE, `IMU_ERR_TOO_MANY_CLIENTS: ${message}`.slice(0, 123));
+      return;
+    }
+    const c: Client = { id: this.nextId++, ws, alive: true, ping: null, bucket: new TokenBucket(this.opts.commandsPerS, this.opts.commandBurst), pending: null, sentBytes: 0, readBytes: 0, probes: [], nextProbeId: 1 };
     this.clients.set(c.id, c);
     ws.on('pong', (data: Buffer) => {
-      c.alive = true;
-      this.probeAnswered(c, data);
+      // Only a pong answering one of our pings counts (RFC 6455 §5.5.3: it echoes the ping's data):
+      // the heartbeat's nonce or an outstanding probe. An unsolicited pong proves nothing.
+      if (c.ping !== null && data.equals(c.ping)) {
+        c.alive = true;
+        c.ping = null;
+      } else if (this.probeAnswered(c, data)) c.alive = true;
     });
     ws.on('message', (data: RawData, isBinary: boolean) => this.onMessage(c, data, isBinary));
     ws.on('error', () => ws.terminate());
@@ -223,7 +253,7 @@ export class WsHub {
 
   private onMessage(c: Client, data: RawData, isBinary: boolean): void {
     if (!c.bucket.take()) {
-      this.reply(c, null, { code: 'IMU_ERR_RATE_LIMITED', message: `more than ${this.opts.commandsPerS} commands/s` });
+      this.reply(c, isBinary ? null : idOf(data), { code: 'IMU_ERR_RATE_LIMITED', message: `more than ${this.opts.commandsPerS} commands/s` });
       return;
     }
     if (isBinary) {
@@ -283,16 +313,17 @@ export class WsHub {
     }
   }
 
-  /** A pong of a probe (pongs come in order; the heartbeat's carry no payload): the client has read up to it. */
-  private probeAnswered(c: Client, data: Buffer): void {
-    if (data.length !== 4) return;
+  /** A pong of a probe (pongs come in order; the heartbeat's carry an 8-byte nonce): the client has read up to it. Returns whether it answered one. */
+  private probeAnswered(c: Client, data: Buffer): boolean {
+    if (data.length !== 4) return false;
     const id = data.readUInt32BE(0);
     const k = c.probes.findIndex((p) => p.id === id);
-    if (k < 0) return;
+    if (k < 0) return false;
     c.readBytes = c.probes[k].atBytes;
     c.probes.splice(0, k + 1);
     // Caught up: the newest sample it missed goes now, not at the next status tick.
     this.flushPending(c);
+    return true;
   }
 
   /** More than `maxUnreadBytes` sent to the client and not yet read. */
@@ -308,7 +339,8 @@ export class WsHub {
         continue;
       }
       c.alive = false;
-      c.ws.ping();
+      c.ping = randomBytes(8);
+      c.ws.ping(c.ping);
       this.flushPending(c);
     }
   }
@@ -319,6 +351,19 @@ export class WsHub {
       this.send(c, c.pending);
       c.pending = null;
     }
+  }
+}
+
+/** The `id` of a command message (bounded by maxPayload), or null: a refused command's reply still names it. */
+function idOf(data: RawData): CommandId | null {
+  try {
+    const text = Array.isArray(data) ? Buffer.concat(data).toString('utf8') : Buffer.from(data as ArrayBuffer).toString('utf8');
+    const m = JSON.parse(text) as unknown;
+    if (typeof m !== 'object' || m === null || !Object.hasOwn(m, 'id')) return null;
+    const id = (m as { id: unknown }).id;
+    return (typeof id === 'string' && id.length <= 64) || (typeof id === 'number' && Number.isFinite(id)) ? id : null;
+  } catch {
+    return null;
   }
 }
 
