@@ -17,6 +17,8 @@ const bridge = await startBridge({
   source,
   port: 0,
   recordDir: mkdtempSync(join(tmpdir(), 'imu-bench-rec-')),
+  // The 100-client test and benchmark run beyond the default cap of 16 on purpose.
+  hub: { maxClients: 1000 },
   log: (level, message) => {
     if (level === 'error') process.stderr.write(`${level} ${message}\n`);
   },
