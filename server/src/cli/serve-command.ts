@@ -8,7 +8,7 @@ import { SerialSource } from '../sources/serial-source.js';
 import { ReplaySource } from '../sources/replay-source.js';
 import { SyntheticSource } from '../sources/synthetic-source.js';
 import { startVirtualTeensy } from '../sources/virtual-teensy.js';
-import { findTeensy, listPorts } from '../sources/port-finder.js';
+import { AutoSource, type AutoSwitch } from '../sources/auto-source.js';
 import { DEFAULT_FILTER_NAME, listFilters } from '../fusion/filter-registry.js';
 import { isLoopbackHost } from '../loopback-host.js';
 import { startBridge } from '../server/bridge.js';
@@ -219,14 +219,16 @@ async function chooseSource(o: ServeOptions, speed: number, io: CliIo, cleanups:
     return new SerialSource({ path: board.path });
   }
   if (o.simulate !== undefined) return new SyntheticSource();
-  const ports = await listPorts();
-  const teensy = findTeensy(ports);
-  if (teensy !== undefined) {
-    io.err(`found Teensy at ${teensy.path}${teensy.serialNumber ? ` (serial ${teensy.serialNumber})` : ''}`);
-    return new SerialSource(teensy.serialNumber ? { serialNumber: teensy.serialNumber } : { path: teensy.path });
-  }
-  const seen = ports.length > 0 ? ports.map((p) => p.path).join(', ') : 'none';
-  io.err(`no device found (ports seen: ${seen}); replaying bundled recording ${BUNDLED_REPLAY.slice(PACKAGE_ROOT.length + 1)}`);
   if (!existsSync(BUNDLED_REPLAY)) throw new ImuError('IMU_ERR_FILE', `bundled recording ${BUNDLED_REPLAY} is missing (run: npx tsx test/fixtures/make-replay.ts)`, { path: BUNDLED_REPLAY });
-  return new ReplaySource({ path: BUNDLED_REPLAY, loop: true, speed });
+  const auto = new AutoSource({ demoPath: BUNDLED_REPLAY, speed });
+  auto.on('switch', (s: AutoSwitch) => {
+    if (s.to === 'demo') {
+      const seen = s.ports.length > 0 ? s.ports.map((p) => p.path).join(', ') : 'none';
+      io.err(`no device found (ports seen: ${seen}); replaying the bundled demo recording ${BUNDLED_REPLAY.slice(PACKAGE_ROOT.length + 1)} until a Teensy is plugged in`);
+    } else {
+      const where = `${s.to.path}${s.to.serialNumber ? ` (serial ${s.to.serialNumber})` : ''}`;
+      io.err(s.from === 'demo' ? `Teensy plugged in at ${where}: switching from the demo to it` : `found Teensy at ${where}`);
+    }
+  });
+  return auto;
 }
