@@ -43,7 +43,7 @@ const until = async (cond: () => boolean, ms = 3000): Promise<void> => {
 };
 
 function update(q: Quat, acc: [number, number, number], rate: [number, number, number], dt = 0.001): OrientationUpdate {
-  return { seq: 0, tUs: 0, hostMs: 0, q, rate, acc, dt, qOut: q, predictMs: 0 };
+  return { deviceId: 'simulate:test', seq: 0, tUs: 0, hostMs: 0, q, rate, acc, dt, qOut: q, predictMs: 0 };
 }
 
 describe('CourseWsServer', () => {

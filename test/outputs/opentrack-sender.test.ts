@@ -28,7 +28,7 @@ const waitFor = async (cond: () => boolean, ms = 3000): Promise<void> => {
 };
 
 function update(q: Quat, hostMs: number): OrientationUpdate {
-  return { seq: 0, tUs: 0, hostMs, q, rate: [0, 0, 0], qOut: q, predictMs: 0 };
+  return { deviceId: 'simulate:test', seq: 0, tUs: 0, hostMs, q, rate: [0, 0, 0], qOut: q, predictMs: 0 };
 }
 
 const closers: Array<() => unknown> = [];

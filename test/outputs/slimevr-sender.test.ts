@@ -78,7 +78,7 @@ describe('SlimeVrSender against a SlimeVR server', () => {
     const clock = new FakeClock();
     const sender = new SlimeVrSender({ port: server.port, retryMs: 1000, serverTimeoutMs: 5000, clock });
     onTestFinished(() => sender.close());
-    const u: OrientationUpdate = { seq: 0, tUs: 0, hostMs: 0, q: [1, 0, 0, 0], rate: [0, 0, 0], qOut: [1, 0, 0, 0], predictMs: 0 };
+    const u: OrientationUpdate = { deviceId: 'simulate:test', seq: 0, tUs: 0, hostMs: 0, q: [1, 0, 0, 0], rate: [0, 0, 0], qOut: [1, 0, 0, 0], predictMs: 0 };
     // The first handshake goes out at once; the real server's answers arrive over loopback.
     await until(() => sender.connectionState === 'streaming');
     expect(server.handshakes).toHaveLength(1);

@@ -125,6 +125,26 @@ describe('Pipeline', () => {
     expect(calls).toEqual(['pause', 'speed 2', 'resume']);
   });
 
+  it('names its device in hello, orientation, plot and status: the source id, usb:SERIAL once the serial number is known', async () => {
+    const src = new FakeSource();
+    const sink = new Sink();
+    p = new Pipeline(src, { recordDir: mkdtempSync(join(tmpdir(), 'imu-pl-')), plotHz: 1000 });
+    p.start(sink);
+    expect(p.hello().deviceId).toBe('simulate:fake');
+    src.emit('data', dump.subarray(0, 3000));
+    expect(sink.msgs.filter((m) => m.type === 'orientation').every((m) => m.deviceId === 'simulate:fake')).toBe(true);
+    await new Promise((r) => setTimeout(r, 20));
+    const plot = sink.msgs.find((m) => m.type === 'plot');
+    expect(plot?.deviceId).toBe('simulate:fake');
+    expect(p.status().deviceId).toBe('simulate:fake');
+    src.st = { ...src.st, kind: 'simulate', serialNumber: '1234560' };
+    src.emit('status', src.st);
+    expect(p.status().deviceId).toBe('usb:1234560');
+    src.emit('data', dump.subarray(3000, 6000));
+    expect(sink.msgs.filter((m) => m.type === 'orientation').at(-1)?.deviceId).toBe('usb:1234560');
+    expect(p.hello().deviceId).toBe('usb:1234560');
+  });
+
   it('counts garbage and a device reset, and keeps running', async () => {
     const src = new FakeSource();
     const sink = new Sink();

@@ -88,6 +88,15 @@ export const FilterDescriptionSchema = Type.Object({
   params: Type.Record(Type.String(), ParamSpecSchema, { description: 'parameter name to its spec' }),
 });
 
+/**
+ * One tracker's identity across reconnects and new paths (sources/byte-source.ts `deviceIdOf`): every
+ * message about a device names it, so several trackers at once need no second protocol.
+ */
+export const DeviceIdSchema = Type.String({
+  maxLength: 512,
+  description: "the device: 'usb:SERIAL' once its USB serial number is known, else 'port:PATH', 'replay:FILE' or 'simulate:NAME'",
+});
+
 export const HelloMessageSchema = Type.Object(
   {
     type: Type.Literal('hello'),
@@ -97,6 +106,7 @@ export const HelloMessageSchema = Type.Object(
     filter: Str('name of the main filter'),
     compare: Type.Array(Type.String(), { description: 'names of the comparison filters' }),
     source: Type.Object({ kind: Str("'serial', 'replay' or 'simulate'"), name: Str('port, file or generator name') }, { description: 'where the samples come from' }),
+    deviceId: DeviceIdSchema,
   },
   { description: 'sent once on connect' },
 );
@@ -109,6 +119,7 @@ export const FlatAnglesSchema = Type.Object(
 export const OrientationMessageSchema = Type.Object(
   {
     type: Type.Literal('orientation'),
+    deviceId: DeviceIdSchema,
     seq: Num('device sequence number (u16; counted by the host for the course text stream)'),
     tUs: Num('device time stamp, µs (u32)'),
     q: QuatSchema,
@@ -267,6 +278,7 @@ export const OutputStatusSchema = Type.Object(
 export const StatusMessageSchema = Type.Object(
   {
     type: Type.Literal('status'),
+    deviceId: DeviceIdSchema,
     source: Type.Object(
       {
         kind: Type.Union([Type.Literal('serial'), Type.Literal('replay'), Type.Literal('simulate')], { description: "'serial', 'replay' or 'simulate'" }),
@@ -300,6 +312,7 @@ export const StatusMessageSchema = Type.Object(
 export const PlotMessageSchema = Type.Object(
   {
     type: Type.Literal('plot'),
+    deviceId: DeviceIdSchema,
     t: Type.Array(Type.Number(), { description: 'device time, s' }),
     gyr: Series3('gyro [[x…], [y…], [z…]], rad/s'),
     acc: Series3('accelerometer [[x…], [y…], [z…]], m/s²'),
@@ -459,6 +472,7 @@ export const CommandMessageSchema = Type.Object(
 // ---------------------------------------------------------------------------------------------
 // Static types
 
+export type DeviceId = Static<typeof DeviceIdSchema>;
 export type HelloMessage = Static<typeof HelloMessageSchema>;
 export type FilterDescription = Static<typeof FilterDescriptionSchema>;
 export type ParamSpec = Static<typeof ParamSpecSchema>;

@@ -2,9 +2,12 @@
 import type { OutputStatus } from '../contract/ws-messages.js';
 import type { Quat } from '../math/quat.js';
 import type { Vec3 } from '../math/vec3.js';
+import type { DeviceId } from '../contract/ws-messages.js';
 
 /** One main-filter estimate, handed to every output per sample. The object is reused: copy what you keep. */
 export interface OrientationUpdate {
+  /** The device the sample came from (`usb:SERIAL`, `port:PATH`, …). */
+  deviceId: DeviceId;
   /** Device sequence number of the sample. */
   seq: number;
   /** Device time of the sample, µs (u32, wraps). */

@@ -8,11 +8,11 @@ import type { Vec3 } from '../math/vec3.js';
 import { DampedAccelerationPredictor, predictOrientation } from '../fusion/predictor.js';
 import type { ImuSample } from '../sample.js';
 import { PACKAGE_VERSION } from '../package-info.js';
-import type { ByteSource, ReplayControl, SourceStatus } from '../sources/byte-source.js';
+import { deviceIdOf, type ByteSource, type ReplayControl, type SourceStatus } from '../sources/byte-source.js';
 import { DEFAULT_FILTER_NAME, listFilters } from '../fusion/filter-registry.js';
 import type { InfoFrame } from '../protocol/frames.js';
 import { PROTOCOL_VERSION } from '../contract/ws-messages.js';
-import type { AnyCommandResult, Command, HelloMessage, LogLevel, LogMessage, OrientationMessage, ParamValues, PlotMessage, StatusMessage } from '../contract/ws-messages.js';
+import type { AnyCommandResult, Command, DeviceId, HelloMessage, LogLevel, LogMessage, OrientationMessage, ParamValues, PlotMessage, StatusMessage } from '../contract/ws-messages.js';
 import { DeviceSession } from './device-session.js';
 import { DeviceLink, type DeviceLinkOptions } from './device-link.js';
 import { clipText } from '../protocol/unit-converter.js';
@@ -130,9 +130,10 @@ export class Pipeline {
   private readonly outputs: OrientationOutput[] = [];
   private readonly lineListeners: ((line: string) => void)[] = [];
   /** Reused per sample for the outputs (they copy what they keep). */
-  private readonly update: OrientationUpdate = { seq: 0, tUs: 0, hostMs: 0, q: [1, 0, 0, 0], rate: [0, 0, 0], acc: [0, 0, 0], dt: 0, qOut: [1, 0, 0, 0], predictMs: 0 };
+  private readonly update: OrientationUpdate = { deviceId: '', seq: 0, tUs: 0, hostMs: 0, q: [1, 0, 0, 0], rate: [0, 0, 0], acc: [0, 0, 0], dt: 0, qOut: [1, 0, 0, 0], predictMs: 0 };
   /** Samples that went through the filters. */
   samples = 0;
+  private device: DeviceId;
 
   private readonly onData = (chunk: Buffer): void => {
     this.recorder.write(chunk);
@@ -153,6 +154,7 @@ export class Pipeline {
     const { log, link, coalesce, ...rest } = options;
     this.opts = { ...DEFAULT_PIPELINE_OPTIONS, ...rest };
     this.serverLog = log ?? (() => undefined);
+    this.device = deviceIdOf(source.status());
     this.coalescer = new BroadcastCoalescer(
       {
         sendStatus: () => this.sink?.broadcast(this.status()),
@@ -243,6 +245,11 @@ export class Pipeline {
     this.lineListeners.push(f);
   }
 
+  /** The device this pipeline serves (its source's `deviceIdOf`): `usb:SERIAL` once the serial number is known. */
+  get deviceId(): DeviceId {
+    return this.device;
+  }
+
   /** What the device speaks, null until recognised. */
   get stream(): 'binary' | 'text' | null {
     return this.session.stream;
@@ -274,6 +281,7 @@ export class Pipeline {
       filter: this.bank.mainName,
       compare: this.bank.compareNames,
       source: { kind: s.kind, name: s.name },
+      deviceId: deviceIdOf(s),
     };
   }
 
@@ -423,6 +431,7 @@ export class Pipeline {
     const flags = bank.flags();
     const msg: OrientationMessage = {
       type: 'orientation',
+      deviceId: this.deviceId,
       seq: s.seq,
       tUs: s.tUs,
       q,
@@ -442,6 +451,7 @@ export class Pipeline {
 
   private feedOutputs(seq: number, tUs: number, q: Readonly<Quat>, rate: Readonly<Vec3>, acc: Readonly<Vec3> = NO_ACC, dt = 0): void {
     const u = this.update;
+    u.deviceId = this.device;
     u.acc = acc;
     u.dt = dt;
     u.seq = seq;
@@ -478,6 +488,7 @@ export class Pipeline {
     if (sink === null || sink.clientCount === 0) return;
     const msg: OrientationMessage = {
       type: 'orientation',
+      deviceId: this.deviceId,
       seq,
       tUs,
       q: o.q,
@@ -496,6 +507,7 @@ export class Pipeline {
   }
 
   private sourceStatus(s: SourceStatus): void {
+    this.device = deviceIdOf(s);
     this.calibration.setDevice(s.serialNumber);
     if (s.state === 'open' && this.lastState !== 'open') {
       this.session.portOpened();
@@ -519,7 +531,7 @@ export class Pipeline {
 
   private pushPlot(): void {
     const b = this.decimator.take();
-    if (b !== null && this.sink !== null && this.sink.clientCount > 0) this.sink.broadcastDroppable({ type: 'plot', ...b } satisfies PlotMessage);
+    if (b !== null && this.sink !== null && this.sink.clientCount > 0) this.sink.broadcastDroppable({ type: 'plot', deviceId: this.deviceId, ...b } satisfies PlotMessage);
   }
 
   private log(level: LogLevel, message: string, code?: ImuErrorCode): void {

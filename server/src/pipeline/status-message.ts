@@ -1,6 +1,6 @@
 /** Builds the `status` message (contract/ws-messages.ts) from a snapshot of the pipeline. */
 import type { CalibrationStatus, DeviceInfo, OutputStatus, ParamValues, RecordingState, ReplayState, StatusMessage } from '../contract/ws-messages.js';
-import type { SourceStatus } from '../sources/byte-source.js';
+import { deviceIdOf, type SourceStatus } from '../sources/byte-source.js';
 import type { InfoFrame } from '../protocol/frames.js';
 import type { SessionCounters } from './device-session.js';
 import type { CourseBoardStatus } from './course-board-control.js';
@@ -41,6 +41,7 @@ export function buildStatus(s: StatusSnapshot): StatusMessage {
   }
   return {
     type: 'status',
+    deviceId: deviceIdOf(s.source),
     source: {
       kind: s.source.kind,
       name: s.source.name,

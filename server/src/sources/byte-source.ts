@@ -4,7 +4,7 @@
  * them; they never decode, buffer without bound or throw for I/O problems.
  */
 import type { EventEmitter } from 'node:events';
-import type { ReplayState } from '../contract/ws-messages.js';
+import type { DeviceId, ReplayState } from '../contract/ws-messages.js';
 
 /** Where the bytes come from. */
 export type SourceKind = 'serial' | 'replay' | 'simulate';
@@ -56,13 +56,6 @@ export interface ByteSource extends EventEmitter {
   /** Pause, resume and speed, on a source that plays a recording; absent on a live one. */
   readonly replay?: ReplayControl;
 }
-
-/**
- * One tracker's identity across reconnects and new paths, the key of its session, filters,
- * calibration and recordings: `usb:SERIAL` once the USB serial number is known, else
- * `port:PATH` (serial), `replay:FILE` or `simulate:NAME`.
- */
-export type DeviceId = string;
 
 /** The {@link DeviceId} of the source whose status is `s`. */
 export function deviceIdOf(s: Pick<SourceStatus, 'kind' | 'name' | 'path' | 'serialNumber'>): DeviceId {
