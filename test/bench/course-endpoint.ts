@@ -38,7 +38,7 @@ function makeUpdate(): { u: OrientationUpdate; step(k: number): void } {
   const q: Quat = [1, 0, 0, 0];
   const rate: Vec3 = [0, 0, 0];
   const acc: Vec3 = [0, 9.81, 0];
-  const u: OrientationUpdate = { seq: 0, tUs: 0, hostMs: 0, q, rate, acc, dt: 0.001, qOut: q, predictMs: 0 };
+  const u: OrientationUpdate = { deviceId: 'simulate:bench', seq: 0, tUs: 0, hostMs: 0, q, rate, acc, dt: 0.001, qOut: q, predictMs: 0 };
   return {
     u,
     step(k: number): void {
