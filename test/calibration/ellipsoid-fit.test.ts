@@ -1,6 +1,8 @@
 import { describe, it, expect } from 'vitest';
 import { fitEllipsoid, MIN_ELLIPSOID_POINTS } from '../../server/src/calibration/ellipsoid-fit.js';
-import { det3, matMultiply, symmetricMatrixFunction } from '../../server/src/math/linear-algebra.js';
+import { det3, matMultiply, symmetricEigen, symmetricMatrixFunction } from '../../server/src/math/linear-algebra.js';
+
+const eig = (m: number[][]): number[] => symmetricEigen(m).values;
 
 /** Deterministic PRNG (mulberry32) so failures reproduce. */
 function rng(seed: number): () => number {
@@ -53,7 +55,7 @@ describe('fitEllipsoid', () => {
     expect(Math.abs(fit.fieldStrength - FIELD) / FIELD).toBeLessThan(0.01);
     expect(fit.residualRms).toBeGreaterThan(0.15);
     expect(fit.residualRms).toBeLessThan(0.5);
-    expect(fit.coverage).toBe(1);
+    expect(fit.axisRatio).toBeCloseTo(Math.max(...eig(DISTORT)) / Math.min(...eig(DISTORT)), 2);
     // Symmetric, det 1.
     expect(fit.softIron[0][1]).toBeCloseTo(fit.softIron[1][0], 12);
     expect(det3(fit.softIron)).toBeCloseTo(1, 10);
@@ -68,13 +70,12 @@ describe('fitEllipsoid', () => {
     expect(fit.residualRms).toBeLessThan(1e-8);
   });
 
-  it('reports partial coverage', () => {
+  it('fits part of a sphere exactly without noise (whether that is enough is mag-fit-quality.ts\'s call)', () => {
     const fit = fitEllipsoid(synth(2000, 3, 0, (u) => u[2] > -0.2));
-    expect(fit.coverage).toBeGreaterThan(0.5);
-    expect(fit.coverage).toBeLessThan(0.9);
+    expect(fit.fieldStrength).toBeCloseTo(FIELD, 6);
   });
 
-  it('throws IMU_ERR_CALIBRATION for too few points, planar or clustered data, and NaN', () => {
+  it('throws IMU_ERR_CALIBRATION for too few points, planar data, and NaN', () => {
     const code = expect.objectContaining({ code: 'IMU_ERR_CALIBRATION' });
     expect(() => fitEllipsoid(synth(MIN_ELLIPSOID_POINTS - 1, 4, 0.3))).toThrowError(code);
     expect(() => fitEllipsoid(new Float64Array(100))).toThrowError(code);
@@ -85,7 +86,6 @@ describe('fitEllipsoid', () => {
       planar[3 * i + 2] = 5;
     }
     expect(() => fitEllipsoid(planar)).toThrowError(code);
-    expect(() => fitEllipsoid(synth(200, 5, 0.3, (u) => u[2] > 0.97))).toThrowError(code);
     const bad = synth(100, 6, 0.3);
     bad[10] = NaN;
     expect(() => fitEllipsoid(bad)).toThrowError(code);

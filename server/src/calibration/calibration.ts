@@ -7,10 +7,13 @@ import type { Vec3 } from '../math/vec3.js';
 export interface CalibrationFitQuality {
   /** Ellipsoid fit residual RMS, µT. */
   magResidualRms?: number;
-  /** Fraction of directions covered by the magnetometer samples, 0..1. */
-  magCoverage?: number;
   /** Field strength of the magnetometer fit, µT. */
   magFieldStrength?: number;
+  /** MotionCal's figures of the magnetometer fit (mag-fit-quality.ts), %: gaps, variance, wobble, fit error. */
+  magGapsPct?: number;
+  magVariancePct?: number;
+  magWobblePct?: number;
+  magFitErrorPct?: number;
   /** Six-position accelerometer residual RMS, m/s². */
   accResidualRms?: number;
 }

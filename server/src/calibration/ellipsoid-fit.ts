@@ -17,18 +17,17 @@ export interface EllipsoidFit {
   fieldStrength: number;
   /** RMS of |calibrated| − fieldStrength over the points, µT. */
   residualRms: number;
-  /** Fraction (0..1) of the 54 direction bins (6 cube faces × 3×3) the calibrated points reach. */
-  coverage: number;
+  /** Ratio of the ellipsoid's longest to shortest axis (1 = no soft iron), unitless. */
+  axisRatio: number;
 }
 
 /** Fewer points cannot constrain 9 parameters against noise. */
 export const MIN_ELLIPSOID_POINTS = 30;
-/** Largest plausible ratio of the ellipsoid's longest to shortest axis. */
-export const MAX_AXIS_RATIO = 2;
-/** Below this coverage the points lie in too small a part of the sphere for a trustworthy fit. */
-export const MIN_ELLIPSOID_COVERAGE = 0.15;
 
-/** Fits an ellipsoid to `points` (x, y, z per point, µT); throws `IMU_ERR_CALIBRATION` when too few or degenerate. */
+/**
+ * Fits an ellipsoid to `points` (x, y, z per point, µT); throws `IMU_ERR_CALIBRATION` when too few
+ * or degenerate. Whether the fit is plausible (coverage, field, axis ratio) is mag-fit-quality.ts's call.
+ */
 export function fitEllipsoid(points: Float64Array): EllipsoidFit {
   const n = Math.floor(points.length / 3);
   if (points.length % 3 !== 0 || n < MIN_ELLIPSOID_POINTS) {
@@ -84,45 +83,18 @@ export function fitEllipsoid(points: Float64Array): EllipsoidFit {
   const q = m.map((r) => r.map((v) => v / (k * scale * scale)));
   const { values } = symmetricEigen(q);
   if (!(values[0] > 0) || !Number.isFinite(values[2])) throw degenerate('the fitted quadric is not an ellipsoid');
-  // Real soft iron changes axes by tens of percent; a far more eccentric fit means the points
-  // lie on a small cap that any flat ellipsoid passes through.
-  if (Math.sqrt(values[2] / values[0]) > MAX_AXIS_RATIO) {
-    throw degenerate(`the fitted ellipsoid's axes differ by more than ${MAX_AXIS_RATIO}×`);
-  }
   const offset: Vec3 = [mx + scale * c[0], my + scale * c[1], mz + scale * c[2]];
   const radius = det3(q) ** (-1 / 6);
   const softIron = symmetricMatrixFunction(q, (l) => radius * Math.sqrt(l));
   let se = 0;
-  const bins = new Uint8Array(54);
   for (let i = 0; i < n; i++) {
     const x = points[3 * i] - offset[0], y = points[3 * i + 1] - offset[1], z = points[3 * i + 2] - offset[2];
     const cx = softIron[0][0] * x + softIron[0][1] * y + softIron[0][2] * z;
     const cy = softIron[1][0] * x + softIron[1][1] * y + softIron[1][2] * z;
     const cz = softIron[2][0] * x + softIron[2][1] * y + softIron[2][2] * z;
     se += (Math.sqrt(cx * cx + cy * cy + cz * cz) - radius) ** 2;
-    bins[directionBin(cx, cy, cz)] = 1;
   }
-  const coverage = bins.reduce((s, b) => s + b, 0) / bins.length;
-  if (coverage < MIN_ELLIPSOID_COVERAGE) {
-    throw new ImuError(
-      'IMU_ERR_CALIBRATION',
-      `ellipsoid fit: the points cover only ${(coverage * 100).toFixed(0)} % of directions (need ${MIN_ELLIPSOID_COVERAGE * 100} %); turn the device through all orientations`,
-      { coverage },
-    );
-  }
-  return { offset, softIron, fieldStrength: radius, residualRms: Math.sqrt(se / n), coverage };
-}
-
-/** Cube-map bin 0..53 of a direction: dominant axis and sign (face), then a 3×3 grid on the face. */
-function directionBin(x: number, y: number, z: number): number {
-  const ax = Math.abs(x), ay = Math.abs(y), az = Math.abs(z);
-  let face: number, u: number, v: number, d: number;
-  if (ax >= ay && ax >= az) [face, u, v, d] = [x > 0 ? 0 : 1, y, z, ax];
-  else if (ay >= az) [face, u, v, d] = [y > 0 ? 2 : 3, x, z, ay];
-  else [face, u, v, d] = [z > 0 ? 4 : 5, x, y, az];
-  if (!(d > 0)) return 0;
-  const cell = (t: number): number => Math.min(2, Math.floor(((t / d) + 1) * 1.5));
-  return face * 9 + cell(u) * 3 + cell(v);
+  return { offset, softIron, fieldStrength: radius, residualRms: Math.sqrt(se / n), axisRatio: Math.sqrt(values[2] / values[0]) };
 }
 
 function degenerate(why: string): ImuError {
