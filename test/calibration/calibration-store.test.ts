@@ -2,7 +2,7 @@ import { describe, it, expect, beforeEach, afterEach } from 'vitest';
 import { mkdtempSync, readdirSync, readFileSync, rmSync, writeFileSync } from 'node:fs';
 import { tmpdir, homedir } from 'node:os';
 import { join } from 'node:path';
-import { CalibrationStore, defaultConfigDir } from '../../server/src/calibration/calibration-store.js';
+import { CalibrationStore, defaultConfigDir, MAX_HISTORY } from '../../server/src/calibration/calibration-store.js';
 import { IDENTITY_CALIBRATION, type DeviceCalibration } from '../../server/src/calibration/calibration.js';
 
 const CAL: DeviceCalibration = {
@@ -112,5 +112,28 @@ describe('CalibrationStore', () => {
     expect(store.get('constructor')).toBeNull();
     expect(store.get('hasOwnProperty')).toBeNull();
     expect(store.get('magOffset')).toBeNull();
+  });
+
+  it('keeps earlier calibrations (at most MAX_HISTORY) across a reload; restorePrevious and clear undo each other', () => {
+    const store = new CalibrationStore({ dir });
+    const nth = (i: number): DeviceCalibration => ({ ...CAL, magOffset: [i, 0, 0], updated: new Date(Date.UTC(2026, 0, 1, 0, i)).toISOString() });
+    store.save('SN', nth(0), { keepPrevious: true });
+    expect(store.previous('SN').map((c) => c.updated)).toEqual([IDENTITY_CALIBRATION.updated]);
+    store.save('SN', nth(1)); // e.g. a start-up bias: no history entry
+    expect(store.previous('SN')).toHaveLength(1);
+    for (let i = 2; i < 2 + MAX_HISTORY + 3; i++) store.save('SN', nth(i), { keepPrevious: true });
+    const reloaded = new CalibrationStore({ dir });
+    expect(reloaded.load().error).toBeUndefined();
+    expect(reloaded.previous('SN')).toHaveLength(MAX_HISTORY);
+    expect(reloaded.previous('SN')[0].magOffset[0]).toBe(MAX_HISTORY + 3);
+    expect(reloaded.restorePrevious('SN')!.magOffset[0]).toBe(MAX_HISTORY + 3);
+    expect(reloaded.get('SN')!.magOffset[0]).toBe(MAX_HISTORY + 3);
+    expect(reloaded.clear('SN')).toBe(true);
+    expect(reloaded.get('SN')).toBeNull();
+    expect(reloaded.clear('SN')).toBe(false);
+    expect(reloaded.restorePrevious('SN')!.magOffset[0]).toBe(MAX_HISTORY + 3);
+    // A serial that names an Object.prototype member is a device like any other.
+    expect(() => reloaded.restorePrevious('__proto__')).toThrowError(expect.objectContaining({ code: 'IMU_ERR_CALIBRATION' }));
+    expect(reloaded.clear('constructor')).toBe(false);
   });
 });

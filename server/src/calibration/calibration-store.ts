@@ -3,17 +3,21 @@
  * `$IMU_BRIDGE_CONFIG_DIR/calibration.json`, else `$XDG_CONFIG_HOME/imu-bridge/`, else
  * `~/.config/imu-bridge/`. Written atomically (temp file + rename); a missing file is empty and a
  * corrupt one is reported (not thrown) so the bridge runs uncalibrated instead of crashing.
+ * Each device also keeps its earlier calibrations (`history`, newest first, at most
+ * MAX_HISTORY), so a kept calibration or a clear can be undone with restorePrevious.
  */
 import { readFileSync, renameSync, writeFileSync, unlinkSync } from 'node:fs';
 import { homedir } from 'node:os';
 import { dirname, join } from 'node:path';
 import { makeDirectory } from '../make-dir.js';
 import { ImuError } from '../errors.js';
-import { validateCalibration, type DeviceCalibration } from './calibration.js';
+import { IDENTITY_CALIBRATION, validateCalibration, type DeviceCalibration } from './calibration.js';
 
 /** File format version written in the file. */
 const FILE_VERSION = 1;
 const FILE_NAME = 'calibration.json';
+/** Earlier calibrations kept per device. */
+export const MAX_HISTORY = 10;
 
 /** Options of {@link CalibrationStore}. */
 export interface CalibrationStoreOptions {
@@ -43,6 +47,8 @@ export class CalibrationStore {
   /** Full path of the calibration file. */
   readonly path: string;
   private devices = new Map<string, DeviceCalibration>();
+  /** Earlier calibrations by serial, newest first. */
+  private history = new Map<string, DeviceCalibration[]>();
 
   constructor(options: CalibrationStoreOptions = {}) {
     this.path = join(options.dir ?? defaultConfigDir(options.env), FILE_NAME);
@@ -51,6 +57,7 @@ export class CalibrationStore {
   /** Reads the file; a missing file gives no devices, a corrupt file or entry is reported in `error` and skipped. */
   load(): CalibrationLoadResult {
     this.devices = new Map();
+    this.history = new Map();
     let text: string;
     try {
       text = readFileSync(this.path, 'utf8');
@@ -78,6 +85,7 @@ export class CalibrationStore {
         firstError ??= err as ImuError;
       }
     }
+    this.loadHistory((parsed as { history?: unknown }).history);
     const result: CalibrationLoadResult = { devices: new Map(this.devices) };
     if (firstError !== undefined) {
       result.error = new ImuError('IMU_ERR_CALIBRATION', `${firstError.message} (skipped devices: ${bad.join(', ')})`, { path: this.path, skipped: bad });
@@ -90,15 +98,84 @@ export class CalibrationStore {
     return this.devices.get(serial) ?? null;
   }
 
-  /** Validates `cal`, stores it for `serial` and rewrites the file atomically; throws `IMU_ERR_CALIBRATION` or `IMU_ERR_FILE`. */
-  save(serial: string, cal: DeviceCalibration): void {
+  /** Earlier calibrations of `serial`, newest first (copies). */
+  previous(serial: string): DeviceCalibration[] {
+    return (this.history.get(serial) ?? []).map(clone);
+  }
+
+  /**
+   * Validates `cal`, stores it for `serial` and rewrites the file atomically; with `keepPrevious`
+   * the calibration it replaces goes to the device's history. Throws `IMU_ERR_CALIBRATION` or `IMU_ERR_FILE`.
+   */
+  save(serial: string, cal: DeviceCalibration, options: { keepPrevious?: boolean } = {}): void {
     if (typeof serial !== 'string' || serial.length === 0) throw new ImuError('IMU_ERR_CALIBRATION', 'calibration needs a device serial number');
-    this.devices.set(serial, validateCalibration(cal));
+    const valid = validateCalibration(cal);
+    const old = this.own(serial);
+    if (options.keepPrevious === true) this.pushHistory(serial, old ?? (IDENTITY_CALIBRATION as DeviceCalibration));
+    this.devices.set(serial, valid);
+    this.write();
+  }
+
+  /**
+   * Puts back the device's latest earlier calibration (the one in use is dropped) and rewrites the
+   * file; returns it, or null when it was the identity (a clear before it). Throws
+   * `IMU_ERR_CALIBRATION` when there is none, `IMU_ERR_FILE` when the file cannot be written.
+   */
+  restorePrevious(serial: string): DeviceCalibration | null {
+    const list = this.history.get(serial);
+    if (list === undefined || list.length === 0) throw new ImuError('IMU_ERR_CALIBRATION', `device ${serial} has no earlier calibration to restore`, { serial });
+    const back = list.shift()!;
+    if (list.length === 0) this.history.delete(serial);
+    if (isIdentity(back)) this.devices.delete(serial);
+    else this.devices.set(serial, back);
+    this.write();
+    return isIdentity(back) ? null : clone(back);
+  }
+
+  /** Removes the device's calibration (it goes to the history, so restorePrevious undoes this) and rewrites the file; false if it had none. */
+  clear(serial: string): boolean {
+    const old = this.own(serial);
+    if (old === null) return false;
+    this.pushHistory(serial, old);
+    this.devices.delete(serial);
+    this.write();
+    return true;
+  }
+
+  private own(serial: string): DeviceCalibration | null {
+    return this.devices.get(serial) ?? null;
+  }
+
+  private pushHistory(serial: string, cal: DeviceCalibration): void {
+    const list = this.history.get(serial) ?? [];
+    list.unshift(clone(cal));
+    list.length = Math.min(list.length, MAX_HISTORY);
+    this.history.set(serial, list);
+  }
+
+  private loadHistory(raw: unknown): void {
+    if (typeof raw !== 'object' || raw === null || Array.isArray(raw)) return;
+    for (const [serial, entries] of Object.entries(raw as Record<string, unknown>)) {
+      if (!Array.isArray(entries)) continue;
+      const list: DeviceCalibration[] = [];
+      for (const e of entries.slice(0, MAX_HISTORY)) {
+        try {
+          list.push(validateCalibration(e));
+        } catch {
+          // a bad history entry only loses that undo step
+        }
+      }
+      if (list.length > 0) this.history.set(serial, list);
+    }
+  }
+
+  private write(): void {
     const dir = dirname(this.path);
     const tmp = `${this.path}.${process.pid}.tmp`;
+    const history = Object.fromEntries(this.history);
     try {
       makeDirectory(dir);
-      writeFileSync(tmp, `${JSON.stringify({ version: FILE_VERSION, devices: Object.fromEntries(this.devices) }, null, 2)}\n`, { mode: 0o644 });
+      writeFileSync(tmp, `${JSON.stringify({ version: FILE_VERSION, devices: Object.fromEntries(this.devices), history }, null, 2)}\n`, { mode: 0o644 });
       renameSync(tmp, this.path);
     } catch (err) {
       try {
@@ -109,4 +186,13 @@ export class CalibrationStore {
       throw new ImuError('IMU_ERR_FILE', `cannot write ${this.path}: ${(err as Error).message}`, { path: this.path });
     }
   }
+}
+
+function clone(c: DeviceCalibration): DeviceCalibration {
+  return JSON.parse(JSON.stringify(c)) as DeviceCalibration;
+}
+
+/** A device first calibrated has the identity (epoch date) as its earlier one: restoring it gives "no calibration". */
+function isIdentity(c: DeviceCalibration): boolean {
+  return c.updated === IDENTITY_CALIBRATION.updated;
 }
