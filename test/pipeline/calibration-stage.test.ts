@@ -47,46 +47,107 @@ describe('CalibrationStage', () => {
     await expect(q).rejects.toMatchObject({ code: 'IMU_ERR_CALIBRATION' });
   });
 
-  it('fits the magnetometer from collected points and refuses a stop without start', () => {
-    const c = new CalibrationStage(null, () => undefined, false);
+  /** Field on a golden-angle spiral: the whole sphere, evenly, point after point. */
+  const sphere = (i: number, n: number, off: number[], r = 45): [number, number, number] => {
+    const z = 1 - (2 * ((i % n) + 0.5)) / n, s = Math.sqrt(1 - z * z), lon = i * Math.PI * (3 - Math.sqrt(5));
+    return [off[0] + r * s * Math.cos(lon), off[1] + r * s * Math.sin(lon), off[2] + r * z];
+  };
+
+  it('fits the magnetometer from collected points: live figures fall while collecting, the fit is pending until kept', () => {
+    const store = new CalibrationStore({ dir: mkdtempSync(join(tmpdir(), 'imu-cal-')) });
+    const c = new CalibrationStage(store, () => undefined, false);
+    c.setDevice('SN7');
     expect(() => c.magCalStop()).toThrow(expect.objectContaining({ code: 'IMU_ERR_CALIBRATION' }));
-    expect(c.status().magCalCoverage).toBeNull();
+    expect(c.status().magCal).toBeNull();
     c.magCalStart();
-    expect(c.status()).toMatchObject({ magCalPoints: 0, magCalCoverage: 0 });
-    const off: [number, number, number] = [10, -5, 3];
-    const seen: number[] = [];
+    expect(c.status().magCal).toMatchObject({ points: 0, gapsPct: 100, failed: expect.arrayContaining(['gaps', 'field']) });
+    const off = [10, -5, 3];
+    const gaps: number[] = [];
     for (let i = 0; i < 2000; i++) {
-      if (i % 100 === 0) seen.push(c.status().magCalCoverage!);
-      const u = (i * 0.618034) % 1, v = (i * 0.41421) % 1;
-      const th = 2 * Math.PI * u, ph = Math.acos(2 * v - 1);
-      c.apply(sample(false, [off[0] + 45 * Math.sin(ph) * Math.cos(th), off[1] + 45 * Math.sin(ph) * Math.sin(th), off[2] + 45 * Math.cos(ph)]));
+      if (i % 200 === 0) gaps.push(c.status().magCal!.gapsPct);
+      c.apply(sample(false, sphere(i, 2000, off)));
     }
-    expect(c.status().magCalPoints).toBe(2000);
-    const live = c.status().magCalCoverage!;
-    // Coverage grows while collecting and ends where the fit's own measure ends.
-    for (let i = 1; i < seen.length; i++) expect(seen[i]).toBeGreaterThanOrEqual(seen[i - 1] - 0.02);
-    expect(seen[0]).toBe(0);
+    const live = c.status().magCal!;
+    expect(live.points).toBe(2000);
+    expect(live.failed).toEqual([]);
+    expect(live.centre).toBe('fit');
+    expect(live.regions).toHaveLength(100);
+    expect(live.bands).toEqual([1, 15, 34, 34, 15, 1]);
+    expect(live.cloud.length).toBe(3 * 400);
+    // The cloud is centred: every point about 45 µT from the origin.
+    for (let k = 0; k < live.cloud.length; k += 3) expect(Math.hypot(live.cloud[k], live.cloud[k + 1], live.cloud[k + 2])).toBeCloseTo(45, 0);
+    expect(gaps[0]).toBe(100);
+    expect(gaps.at(-1)!).toBeLessThan(gaps[1]);
     const r = c.magCalStop();
-    expect(live).toBe(r.coverage);
-    expect(live).toBeGreaterThan(0.9);
-    expect(c.status().magCalCoverage).toBeNull();
+    // One coverage figure: the reply's is the live one.
+    expect(r.gapsPct).toBe(live.gapsPct);
+    expect(r.pending).toBe(true);
+    expect(c.status()).toMatchObject({ magCal: null, pending: 'mag', previous: 0 });
     expect(r.offset[0]).toBeCloseTo(10, 3);
     expect(r.fieldStrength).toBeCloseTo(45, 2);
-    expect(r.stored).toBe(false);
-    const out = c.apply(sample(false, [off[0] + 45, off[1], off[2]]));
-    expect(out.mag![0]).toBeCloseTo(45, 3);
+    // In use at once, not stored until kept.
+    expect(c.apply(sample(false, [off[0] + 45, off[1], off[2]])).mag![0]).toBeCloseTo(45, 3);
+    expect(store.get('SN7')).toBeNull();
+    expect(() => c.magCalStart()).toThrow(/keep or discard/);
+    expect(c.keep()).toEqual({ kept: 'mag', stored: true });
+    expect(store.get('SN7')!.magOffset[0]).toBeCloseTo(10, 3);
+    expect(store.get('SN7')!.fitQuality!.magGapsPct).toBe(live.gapsPct);
+    expect(c.status()).toMatchObject({ pending: null, previous: 1 });
+    // Restore-previous goes back to uncalibrated, clear (after another keep) to none, restore undoes the clear.
+    expect(c.restorePrevious()).toEqual({ restored: null });
+    expect(store.get('SN7')).toBeNull();
+    expect(c.apply(sample(false, [55, 0, 0])).mag![0]).toBe(55);
+    expect(() => c.restorePrevious()).toThrow(expect.objectContaining({ code: 'IMU_ERR_CALIBRATION' }));
   });
 
-  it('reports low live coverage while the points reach only one side', () => {
-    const c = new CalibrationStage(null, () => undefined, false);
+  it('refuses a rest with IMU_ERR_CAL_REFUSED naming gaps and field, applies and stores nothing, keeps collecting', () => {
+    const store = new CalibrationStore({ dir: mkdtempSync(join(tmpdir(), 'imu-cal-')) });
+    const c = new CalibrationStage(store, () => undefined, false);
+    c.setDevice('SN8');
     c.magCalStart();
-    // A small cap around +x: too little of the sphere for a fit, coverage small but known.
-    for (let i = 0; i < 400; i++) {
-      const a = (i * 0.618034) % 1, b = (i * 0.41421) % 1;
-      c.apply(sample(false, [45, 12 * (a - 0.5), 12 * (b - 0.5)]));
+    // 2 s at 100 Hz lying still: one field vector plus ±0.3 µT of noise.
+    for (let i = 0; i < 200; i++) c.apply(sample(false, [20 + 0.3 * Math.sin(1.3 * i), -30 + 0.3 * Math.cos(2.1 * i), 15 + 0.3 * Math.sin(0.7 * i + 1)]));
+    expect(c.status().magCal!.gapsPct).toBeGreaterThan(98);
+    let err: unknown;
+    try {
+      c.magCalStop();
+    } catch (e) {
+      err = e;
     }
-    const cov = c.status().magCalCoverage!;
-    expect(cov).toBeGreaterThanOrEqual(0);
-    expect(cov).toBeLessThan(0.15);
+    expect(err).toMatchObject({ code: 'IMU_ERR_CAL_REFUSED', details: { failed: expect.arrayContaining(['gaps', 'field']) } });
+    expect((err as Error).message).toMatch(/gaps 99\.\d % \(need < 15 %\)/);
+    expect((err as Error).message).toMatch(/field .* \(need 22–67 µT\)/);
+    expect(c.status()).toMatchObject({ pending: null, previous: 0, updated: null });
+    expect(c.status().magCal!.points).toBe(200);
+    expect(store.get('SN8')).toBeNull();
+    expect(c.apply(sample(false, [20, -30, 15])).mag).toEqual([20, -30, 15]);
+    // Turning on through the whole sphere afterwards is accepted.
+    for (let i = 0; i < 2000; i++) c.apply(sample(false, sphere(i, 2000, [20, -30, 15 - 45])));
+    expect(c.magCalStop().pending).toBe(true);
+    expect(c.discard()).toEqual({ discarded: 'mag' });
+    expect(c.apply(sample(false, [20, -30, 15])).mag).toEqual([20, -30, 15]);
+    expect(() => c.keep()).toThrow(expect.objectContaining({ code: 'IMU_ERR_CALIBRATION' }));
+    expect(store.get('SN8')).toBeNull();
+  });
+
+  it('clear removes the stored calibration and restore-previous brings it back; the start-up bias never stores a pending fit', () => {
+    const store = new CalibrationStore({ dir: mkdtempSync(join(tmpdir(), 'imu-cal-')) });
+    const c = new CalibrationStage(store, () => undefined);
+    c.setDevice('SN9');
+    c.magCalStart();
+    for (let i = 0; i < 2000; i++) c.apply(sample(false, sphere(i, 2000, [1, 2, 3])));
+    c.magCalStop();
+    // The start-up bias finishes while the fit is pending: the bias is stored, the fit is not.
+    for (let i = 0; i < 1200; i++) c.apply(sample());
+    expect(store.get('SN9')!.gyroBias[0]).toBeCloseTo(BIAS[0], 6);
+    expect(store.get('SN9')!.magOffset).toEqual([0, 0, 0]);
+    c.keep();
+    expect(store.get('SN9')!.magOffset[2]).toBeCloseTo(3, 3);
+    expect(c.clear()).toEqual({ cleared: true });
+    expect(store.get('SN9')).toBeNull();
+    expect(c.status().updated).toBeNull();
+    const back = c.restorePrevious();
+    expect(back.restored).toBe(store.get('SN9')!.updated);
+    expect(c.status().magOffset[2]).toBeCloseTo(3, 3);
   });
 });

@@ -1,17 +1,24 @@
-/** `imu-bridge calibrate mag|accel DUMP`: magnetometer ellipsoid / accelerometer six-position fits from a recording, optionally stored for a device. */
+/**
+ * `imu-bridge calibrate mag|accel DUMP`: magnetometer ellipsoid / accelerometer six-position fits
+ * from a recording, kept for a device with --serial (the replaced one stays in the history);
+ * `calibrate show|restore|clear --serial SN` list, undo and remove a device's stored calibration.
+ */
 import { readFileSync } from 'node:fs';
 import type { Command } from 'commander';
 import { ImuError } from '../errors.js';
 import { readDumpSamples } from '../protocol/dump-reader.js';
-import { fitEllipsoid, type EllipsoidFit } from '../calibration/ellipsoid-fit.js';
+import { assessMagPoints, describeFailures, type MagAssessment, type MagModel } from '../calibration/mag-fit-quality.js';
 import { CalibrationStore } from '../calibration/calibration-store.js';
 import { IDENTITY_CALIBRATION, type DeviceCalibration } from '../calibration/calibration.js';
 import type { CliIo } from './cli-io.js';
 import { fitDumpAccelerometer } from './accel-dump-calibration.js';
 import { checkInputFile } from './input-file-check.js';
 
-/** Fits the magnetometer samples of a dump (µT, sensor frame). */
-export function fitDumpMagnetometer(path: string): EllipsoidFit & { points: number } {
+/**
+ * Fits and assesses the magnetometer samples of a dump (µT, sensor frame); `previous` is the
+ * correction in use before (the centre the figures are measured around while the fit is implausible).
+ */
+export function fitDumpMagnetometer(path: string, previous: MagModel = { offset: [...IDENTITY_CALIBRATION.magOffset], softIron: IDENTITY_CALIBRATION.magSoftIron }): MagAssessment {
   checkInputFile(path, 'calibrate mag', ['dump'], 'dump');
   let buf: Buffer;
   try {
@@ -22,17 +29,30 @@ export function fitDumpMagnetometer(path: string): EllipsoidFit & { points: numb
   const mags = readDumpSamples(buf).samples.filter((s) => s.mag !== null);
   const pts = new Float64Array(3 * mags.length);
   mags.forEach((s, i) => pts.set(s.mag!, 3 * i));
-  return { ...fitEllipsoid(pts), points: mags.length };
+  return assessMagPoints(pts, previous);
 }
 
-/** Loads the store (a corrupt file is reported and ignored) and saves `change` over the device's calibration. */
-function storeFor(io: CliIo, serial: string, configDir: string | undefined, change: (base: DeviceCalibration) => DeviceCalibration): void {
+/** The store of `configDir` (default folder otherwise), loaded; a corrupt file is reported and ignored. */
+function openStore(io: CliIo, configDir: string | undefined): CalibrationStore {
   const store = new CalibrationStore(configDir !== undefined ? { dir: configDir } : {});
   const loaded = store.load();
   if (loaded.error) io.err(`warning: ${loaded.error.code}: ${loaded.error.message}`);
+  return store;
+}
+
+/** Saves `change` over the device's calibration, keeping the one it replaces in the history. */
+function storeFor(io: CliIo, store: CalibrationStore, serial: string, change: (base: DeviceCalibration) => DeviceCalibration): void {
   const base: DeviceCalibration = store.get(serial) ?? (JSON.parse(JSON.stringify(IDENTITY_CALIBRATION)) as DeviceCalibration);
-  store.save(serial, { ...change(base), updated: new Date().toISOString() });
-  io.out(`stored for device ${serial} in ${store.path}`);
+  store.save(serial, { ...change(base), updated: new Date().toISOString() }, { keepPrevious: true });
+  io.out(`stored for device ${serial} in ${store.path} (to go back to the one it replaces: imu-bridge calibrate restore --serial ${serial})`);
+}
+
+/** One line about a stored calibration. */
+function describeStored(c: DeviceCalibration): string {
+  const q = c.fitQuality;
+  const mag = q?.magFieldStrength !== undefined ? `mag field ${q.magFieldStrength.toFixed(1)} µT, offset ${c.magOffset.map((x) => x.toFixed(1)).join(', ')} µT${q.magGapsPct !== undefined ? `, gaps ${q.magGapsPct.toFixed(1)} %` : ''}` : 'mag not calibrated';
+  const acc = q?.accResidualRms !== undefined ? `accel scale ${c.accScale.map((x) => x.toFixed(4)).join(', ')}` : 'accel not calibrated';
+  return `${c.updated}: ${mag}; ${acc}; gyro bias ${c.gyroBias.map((x) => x.toFixed(5)).join(', ')} rad/s`;
 }
 
 /** Adds `calibrate` to `program`. */
@@ -45,26 +65,51 @@ export function registerCalibrateCommand(program: Command, io: CliIo): void {
     .option('--serial <sn>', 'store the result for the device with this USB serial number')
     .option('--config-dir <dir>', 'calibration folder (default: $IMU_BRIDGE_CONFIG_DIR, $XDG_CONFIG_HOME/imu-bridge or ~/.config/imu-bridge)')
     .action((dump: string, o: { serial?: string; configDir?: string }) => {
-      const fit = fitDumpMagnetometer(dump);
-      const m = fit.softIron.map((r) => r.map((x) => x.toFixed(4).padStart(8)).join(' '));
-      io.out(
-        [
-          `points:         ${fit.points}`,
+      const store = o.serial !== undefined ? openStore(io, o.configDir) : null;
+      const before = o.serial !== undefined ? store!.get(o.serial) : null;
+      const a = fitDumpMagnetometer(dump, before !== null ? { offset: before.magOffset, softIron: before.magSoftIron } : undefined);
+      const q = a.quality;
+      const lines = [
+        `points:         ${q.points}`,
+        `gaps:           ${q.gapsPct.toFixed(1)} %   (MotionCal: < 15 %)`,
+        `variance:       ${q.variancePct.toFixed(1)} %   (< 4.5 %)`,
+        `wobble:         ${q.wobblePct.toFixed(1)} %   (< 4 %)`,
+        `fit error:      ${q.fitErrorPct.toFixed(1)} %   (< 5 %)`,
+      ];
+      const fit = a.fit;
+      if (fit !== null) {
+        const m = fit.softIron.map((r) => r.map((x) => x.toFixed(4).padStart(8)).join(' '));
+        lines.push(
+          `field (µT):     ${fit.fieldStrength.toFixed(2)}   (22–67)`,
           `offset (µT):    ${fit.offset.map((x) => x.toFixed(3)).join(', ')}`,
           `soft iron:      ${m[0]}`,
           `                ${m[1]}`,
           `                ${m[2]}`,
-          `field (µT):     ${fit.fieldStrength.toFixed(2)}`,
+          `axis ratio:     ${fit.axisRatio.toFixed(3)}`,
           `residual (µT):  ${fit.residualRms.toFixed(3)} RMS`,
-          `coverage:       ${(fit.coverage * 100).toFixed(0)} % of directions`,
-        ].join('\n'),
-      );
-      if (o.serial === undefined) return;
-      storeFor(io, o.serial, o.configDir, (base) => ({
+        );
+      }
+      io.out(lines.join('\n'));
+      if (q.failed.length > 0 || fit === null) {
+        throw new ImuError('IMU_ERR_CAL_REFUSED', `magnetometer fit refused: ${describeFailures(q)}${a.fitProblem !== null ? ` (${a.fitProblem})` : ''}; nothing stored. Record again turning the board through every direction`, { failed: q.failed });
+      }
+      if (o.serial === undefined) {
+        io.out('not stored: pass --serial SN to keep it for a device');
+        return;
+      }
+      storeFor(io, store!, o.serial, (base) => ({
         ...base,
         magOffset: [...fit.offset],
         magSoftIron: fit.softIron.map((r) => [...r]),
-        fitQuality: { ...base.fitQuality, magResidualRms: fit.residualRms, magCoverage: fit.coverage, magFieldStrength: fit.fieldStrength },
+        fitQuality: {
+          ...base.fitQuality,
+          magResidualRms: fit.residualRms,
+          magFieldStrength: fit.fieldStrength,
+          magGapsPct: q.gapsPct,
+          magVariancePct: q.variancePct,
+          magWobblePct: q.wobblePct,
+          magFitErrorPct: q.fitErrorPct,
+        },
       }));
     });
   cal
@@ -84,12 +129,48 @@ export function registerCalibrateCommand(program: Command, io: CliIo): void {
           `residual (m/s²): ${fit.residualRms.toFixed(4)} RMS`,
         ].join('\n'),
       );
-      if (o.serial === undefined) return;
-      storeFor(io, o.serial, o.configDir, (base) => ({
+      if (o.serial === undefined) {
+        io.out('not stored: pass --serial SN to keep it for a device');
+        return;
+      }
+      storeFor(io, openStore(io, o.configDir), o.serial, (base) => ({
         ...base,
         accOffset: [...fit.offset],
         accScale: [...fit.scale],
         fitQuality: { ...base.fitQuality, accResidualRms: fit.residualRms },
       }));
+    });
+  const CONFIG_DIR_HELP = 'calibration folder (default: $IMU_BRIDGE_CONFIG_DIR, $XDG_CONFIG_HOME/imu-bridge or ~/.config/imu-bridge)';
+  cal
+    .command('show')
+    .description("a device's stored calibration and its earlier ones (newest first)")
+    .requiredOption('--serial <sn>', 'USB serial number of the device')
+    .option('--config-dir <dir>', CONFIG_DIR_HELP)
+    .action((o: { serial: string; configDir?: string }) => {
+      const store = openStore(io, o.configDir);
+      const now = store.get(o.serial);
+      const earlier = store.previous(o.serial);
+      io.out(`in use:   ${now !== null ? describeStored(now) : 'none (uncalibrated)'}`);
+      earlier.forEach((c, i) => io.out(`earlier ${i + 1}: ${c.updated === IDENTITY_CALIBRATION.updated ? 'none (uncalibrated)' : describeStored(c)}`));
+      if (earlier.length === 0) io.out('earlier:  none');
+    });
+  cal
+    .command('restore')
+    .description("puts the device's previous calibration back (undoes the last kept calibration or a clear)")
+    .requiredOption('--serial <sn>', 'USB serial number of the device')
+    .option('--config-dir <dir>', CONFIG_DIR_HELP)
+    .action((o: { serial: string; configDir?: string }) => {
+      const store = openStore(io, o.configDir);
+      const back = store.restorePrevious(o.serial);
+      io.out(back !== null ? `restored for device ${o.serial}: ${describeStored(back)}` : `restored for device ${o.serial}: no calibration (uncalibrated, as before its first one)`);
+    });
+  cal
+    .command('clear')
+    .description("removes the device's stored calibration (restore brings it back)")
+    .requiredOption('--serial <sn>', 'USB serial number of the device')
+    .option('--config-dir <dir>', CONFIG_DIR_HELP)
+    .action((o: { serial: string; configDir?: string }) => {
+      const store = openStore(io, o.configDir);
+      io.out(store.clear(o.serial) ? `cleared device ${o.serial} (undo: imu-bridge calibrate restore --serial ${o.serial})` : `device ${o.serial} has no stored calibration`);
     });
 }

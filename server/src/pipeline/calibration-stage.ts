@@ -1,7 +1,10 @@
 /**
  * The calibration step of the live path: applies the device's stored calibration, measures the
  * gyro bias at start-up while the device is still, and runs the page's bias and magnetometer
- * calibrations. Results are stored per USB serial number when the source knows one.
+ * calibrations. A magnetometer fit is accepted only when plausible (mag-fit-quality.ts); an
+ * accepted one is in use at once but pending: stored per USB serial number (when the source knows
+ * one) only on calKeep, dropped on calDiscard. Start-up and re-estimated gyro biases are stored at
+ * once, without a history entry (they change every run).
  */
 import { ImuError, type ImuErrorCode } from '../errors.js';
 import type { Vec3 } from '../math/vec3.js';
@@ -9,11 +12,33 @@ import { CLIP_GYR, type ImuSample } from '../sample.js';
 import { applyCalibration, IDENTITY_CALIBRATION, type DeviceCalibration } from '../calibration/calibration.js';
 import type { CalibrationStore } from '../calibration/calibration-store.js';
 import { StartupGyroBias } from '../calibration/gyro-bias.js';
-import { fitEllipsoid, MIN_ELLIPSOID_POINTS, type EllipsoidFit } from '../calibration/ellipsoid-fit.js';
+import { MagCollection } from '../calibration/mag-collection.js';
+import { describeFailures, type MagCriterion } from '../calibration/mag-fit-quality.js';
+import { SPHERE_BANDS } from '../calibration/sphere-regions.js';
 import type { LogLevel } from '../contract/ws-messages.js';
 
-/** Largest number of magnetometer points kept for one fit (100 Hz × 200 s). */
-const MAX_MAG_POINTS = 20_000;
+/** MotionCal's figures while a magnetometer calibration collects (`status.calibration.magCal`). */
+export interface MagCalLive {
+  /** Points collected. */
+  points: number;
+  /** %, as in mag-fit-quality.ts. */
+  gapsPct: number;
+  variancePct: number;
+  wobblePct: number;
+  fitErrorPct: number;
+  /** Field of the fit so far, µT; null while no fit is possible. */
+  fieldUt: number | null;
+  /** Criteria the points fail now; empty: a stop would be accepted. */
+  failed: MagCriterion[];
+  /** Points per sphere region (100) around the centre in use. */
+  regions: number[];
+  /** Regions per latitude band, north to south (the layout of `regions`). */
+  bands: number[];
+  /** Whose centre the figures are measured around: the fit so far, or the calibration in use before. */
+  centre: 'fit' | 'previous';
+  /** Up to 400 of the points, corrected with that centre, x, y, z flat, µT. */
+  cloud: number[];
+}
 
 /** `status.calibration` of the status message. */
 export interface CalibrationStatus {
@@ -24,21 +49,35 @@ export interface CalibrationStatus {
   magSoftIron: number[][];
   /** Start-up bias: still measuring, or done. */
   startupBias: 'collecting' | 'moving' | 'done' | 'off';
-  /** Magnetometer points collected while a mag calibration runs, else null. */
-  magCalPoints: number | null;
-  /**
-   * While a mag calibration runs: fraction 0..1 of directions the points reach, the measure of
-   * `fitEllipsoid` (0 until a fit is possible), else null.
-   */
-  magCalCoverage: number | null;
+  /** While a magnetometer calibration collects, its figures, else null. */
+  magCal: MagCalLive | null;
+  /** A new calibration in use but not yet kept (calKeep stores it, calDiscard goes back), else null. */
+  pending: 'mag' | null;
+  /** Earlier calibrations stored for the device (calRestorePrevious puts the latest back). */
+  previous: number;
   /** When the calibration in use last changed, ISO 8601; null while it is the identity (never calibrated). */
   updated: string | null;
 }
 
-/** Magnetometer calibration result (reply of `mag_cal_stop`). */
-export interface MagCalResult extends EllipsoidFit {
+/** Magnetometer calibration result (reply of `magCalStop`). */
+export interface MagCalResult {
+  /** Hard-iron offset, µT. */
+  offset: Vec3;
+  /** Soft-iron matrix, 3×3, det 1. */
+  softIron: number[][];
+  /** Field strength, µT. */
+  fieldStrength: number;
+  /** RMS of |calibrated| − field, µT. */
+  residualRms: number;
+  /** Longest to shortest axis of the ellipsoid. */
+  axisRatio: number;
   points: number;
-  stored: boolean;
+  gapsPct: number;
+  variancePct: number;
+  wobblePct: number;
+  fitErrorPct: number;
+  /** Always true: the fit is in use, calKeep stores it, calDiscard drops it. */
+  pending: true;
 }
 
 interface BiasRequest {
@@ -56,10 +95,9 @@ export class CalibrationStage {
   /** Reason of the last refused start-up window (logged once per reason). */
   private startupRefused: string | null = null;
   private request: BiasRequest | null = null;
-  private magPoints: Float64Array | null = null;
-  private magCount = 0;
-  /** Live coverage and the point count it was computed for (a fit per status message would be wasted). */
-  private coverage = { count: -1, value: 0 };
+  private mag: MagCollection | null = null;
+  /** The calibration a pending one replaced: what calDiscard goes back to and what is stored meanwhile. */
+  private before: { kind: 'mag'; cal: DeviceCalibration } | null = null;
   private readonly out: ImuSample = { seq: 0, tUs: 0, t: 0, dt: 0, gyr: [0, 0, 0], acc: [0, 0, 0], mag: null, flags: 0 };
 
   constructor(
@@ -75,6 +113,9 @@ export class CalibrationStage {
   setDevice(serial: string | undefined): void {
     const s = serial ?? null;
     if (s === this.serial) return;
+    if (this.mag !== null || this.before !== null) this.log('warn', 'another device: the magnetometer calibration under way (or not kept) is dropped');
+    this.mag = null;
+    this.before = null;
     this.serial = s;
     const stored = s !== null && this.store !== null ? this.store.get(s) : null;
     this.cal = cloneCal(stored ?? IDENTITY_CALIBRATION);
@@ -85,9 +126,7 @@ export class CalibrationStage {
   apply(s: ImuSample): ImuSample {
     if (this.startup !== null) this.feedStartup(s);
     if (this.request !== null) this.feedRequest(s);
-    if (this.magPoints !== null && s.mag !== null && this.magCount < MAX_MAG_POINTS) {
-      this.magPoints.set(s.mag, 3 * this.magCount++);
-    }
+    if (this.mag !== null && s.mag !== null) this.mag.add(s.mag);
     return applyCalibration(s, this.cal, this.out);
   }
 
@@ -103,26 +142,102 @@ export class CalibrationStage {
     });
   }
 
-  /** Starts collecting magnetometer samples (rotate the device through all directions). */
+  /** Starts collecting magnetometer samples (rotate the device through all directions); refused while a new calibration waits to be kept or discarded. */
   magCalStart(): { collecting: true } {
-    this.magPoints = new Float64Array(3 * MAX_MAG_POINTS);
-    this.magCount = 0;
-    this.coverage = { count: -1, value: 0 };
+    if (this.before !== null) throw new ImuError('IMU_ERR_CALIBRATION', 'magCalStart: a new calibration is waiting: keep or discard it first');
+    this.mag = new MagCollection({ offset: this.cal.magOffset, softIron: this.cal.magSoftIron });
     this.log('info', 'magnetometer calibration: rotate the device slowly through all directions');
     return { collecting: true };
   }
 
-  /** Fits the ellipsoid to the collected points and applies (and stores) it; IMU_ERR_CALIBRATION if it cannot. */
+  /**
+   * Fits the collected points. A plausible fit (mag-fit-quality.ts) ends the collection and is
+   * applied as pending (calKeep stores it); an implausible one throws IMU_ERR_CAL_REFUSED naming
+   * the failed criteria, changes nothing and lets the collection go on.
+   */
   magCalStop(): MagCalResult {
-    const pts = this.magPoints;
-    if (pts === null) throw new ImuError('IMU_ERR_CALIBRATION', 'mag_cal_stop: no magnetometer calibration is running');
-    this.magPoints = null;
-    const fit = fitEllipsoid(pts.subarray(0, 3 * this.magCount));
+    const mag = this.mag;
+    if (mag === null) throw new ImuError('IMU_ERR_CALIBRATION', 'magCalStop: no magnetometer calibration is running');
+    const a = mag.assess();
+    const q = a.quality;
+    if (q.failed.length > 0 || a.fit === null) {
+      const why = describeFailures(q) + (a.fitProblem !== null ? ` (${a.fitProblem})` : '');
+      throw new ImuError(
+        'IMU_ERR_CAL_REFUSED',
+        `magnetometer fit refused: ${why}; nothing applied or stored, still collecting: turn the board toward the empty regions, or cancel`,
+        { failed: [...q.failed], gapsPct: q.gapsPct, variancePct: q.variancePct, wobblePct: q.wobblePct, fitErrorPct: q.fitErrorPct, fieldUt: q.fieldUt, points: q.points },
+      );
+    }
+    const fit = a.fit;
+    this.mag = null;
+    this.before = { kind: 'mag', cal: cloneCal(this.cal) };
     this.cal.magOffset = [...fit.offset];
     this.cal.magSoftIron = fit.softIron.map((r) => [...r]);
-    this.cal.fitQuality = { ...this.cal.fitQuality, magResidualRms: fit.residualRms, magCoverage: fit.coverage, magFieldStrength: fit.fieldStrength };
-    const stored = this.persist();
-    return { ...fit, points: this.magCount, stored };
+    this.cal.fitQuality = {
+      ...this.cal.fitQuality,
+      magResidualRms: fit.residualRms,
+      magFieldStrength: fit.fieldStrength,
+      magGapsPct: q.gapsPct,
+      magVariancePct: q.variancePct,
+      magWobblePct: q.wobblePct,
+      magFitErrorPct: q.fitErrorPct,
+    };
+    this.cal.updated = new Date().toISOString();
+    return {
+      offset: [...fit.offset],
+      softIron: fit.softIron.map((r) => [...r]),
+      fieldStrength: fit.fieldStrength,
+      residualRms: fit.residualRms,
+      axisRatio: fit.axisRatio,
+      points: q.points,
+      gapsPct: q.gapsPct,
+      variancePct: q.variancePct,
+      wobblePct: q.wobblePct,
+      fitErrorPct: q.fitErrorPct,
+      pending: true,
+    };
+  }
+
+  /** Ends a magnetometer collection without fitting; false if none ran. */
+  magCalCancel(): { cancelled: boolean } {
+    const was = this.mag !== null;
+    this.mag = null;
+    return { cancelled: was };
+  }
+
+  /** Stores the pending calibration for the device (the one it replaces goes to the history); `stored` false without a serial (kept in memory). */
+  keep(): { kept: 'mag'; stored: boolean } {
+    const b = this.before;
+    if (b === null) throw new ImuError('IMU_ERR_CALIBRATION', 'calKeep: no new calibration is waiting to be kept');
+    this.before = null;
+    return { kept: b.kind, stored: this.persist(this.cal, true) };
+  }
+
+  /** Drops the pending calibration: the one before it is in use again. */
+  discard(): { discarded: 'mag' } {
+    const b = this.before;
+    if (b === null) throw new ImuError('IMU_ERR_CALIBRATION', 'calDiscard: no new calibration is waiting to be discarded');
+    this.before = null;
+    this.cal = b.cal;
+    return { discarded: b.kind };
+  }
+
+  /** Puts the device's previous stored calibration back in use (a pending one is dropped); IMU_ERR_CALIBRATION when there is none. */
+  restorePrevious(): { restored: string | null } {
+    if (this.serial === null || this.store === null) throw new ImuError('IMU_ERR_CALIBRATION', 'calRestorePrevious: the device has no USB serial number, so no calibration of it is stored');
+    const back = this.store.restorePrevious(this.serial);
+    this.before = null;
+    this.cal = cloneCal(back ?? IDENTITY_CALIBRATION);
+    return { restored: back?.updated ?? null };
+  }
+
+  /** Removes the device's stored calibration (restorePrevious undoes it); the identity is in use after. */
+  clear(): { cleared: boolean } {
+    const had = this.serial !== null && this.store !== null ? this.store.clear(this.serial) : false;
+    const changed = had || this.cal.updated !== IDENTITY_CALIBRATION.updated;
+    this.before = null;
+    this.cal = cloneCal(IDENTITY_CALIBRATION);
+    return { cleared: changed };
   }
 
   /** For the status message. */
@@ -134,8 +249,9 @@ export class CalibrationStage {
       magSoftIron: this.cal.magSoftIron.map((r) => [...r]),
       // A refused window (no plausible bias) shows as moving; the log line says why.
       startupBias: startupStatus(this.startup),
-      magCalPoints: this.magPoints !== null ? this.magCount : null,
-      magCalCoverage: this.magPoints !== null ? this.liveCoverage(this.magPoints) : null,
+      magCal: this.mag !== null ? this.liveMag(this.mag) : null,
+      pending: this.before?.kind ?? null,
+      previous: this.serial !== null && this.store !== null ? this.store.previous(this.serial).length : 0,
       // The identity's epoch date is a placeholder, not a time anything was calibrated.
       updated: this.cal.updated === IDENTITY_CALIBRATION.updated ? null : this.cal.updated,
     };
@@ -150,25 +266,22 @@ export class CalibrationStage {
     }
   }
 
-  /**
-   * Coverage of the points so far. ellipsoid-fit.ts exports its direction binning only through
-   * fitEllipsoid, so this fits; a fit refused for low coverage still reports it, one refused for
-   * too few or degenerate points counts as 0.
-   */
-  private liveCoverage(pts: Float64Array): number {
-    if (this.coverage.count !== this.magCount) {
-      let value = 0;
-      if (this.magCount >= MIN_ELLIPSOID_POINTS) {
-        try {
-          value = fitEllipsoid(pts.subarray(0, 3 * this.magCount)).coverage;
-        } catch (err) {
-          const c = err instanceof ImuError ? err.details?.coverage : undefined;
-          value = typeof c === 'number' ? c : 0;
-        }
-      }
-      this.coverage = { count: this.magCount, value };
-    }
-    return this.coverage.value;
+  private liveMag(mag: MagCollection): MagCalLive {
+    const a = mag.assess();
+    const q = a.quality;
+    return {
+      points: q.points,
+      gapsPct: q.gapsPct,
+      variancePct: q.variancePct,
+      wobblePct: q.wobblePct,
+      fitErrorPct: q.fitErrorPct,
+      fieldUt: q.fieldUt,
+      failed: [...q.failed],
+      regions: [...q.regions],
+      bands: [...SPHERE_BANDS],
+      centre: q.centre,
+      cloud: mag.cloud(a.model),
+    };
   }
 
   private feedStartup(s: ImuSample): void {
@@ -210,16 +323,20 @@ export class CalibrationStage {
     r.resolve(bias);
   }
 
+  /** A new gyro bias is used at once and stored with the kept calibration (never with a pending one). */
   private setBias(bias: Vec3): void {
     this.cal.gyroBias = [bias[0], bias[1], bias[2]];
-    this.persist();
+    const committed = this.before?.cal ?? this.cal;
+    committed.gyroBias = [bias[0], bias[1], bias[2]];
+    committed.updated = new Date().toISOString();
+    if (this.before === null) this.cal.updated = committed.updated;
+    this.persist(committed, false);
   }
 
-  private persist(): boolean {
-    this.cal.updated = new Date().toISOString();
+  private persist(cal: DeviceCalibration, keepPrevious: boolean): boolean {
     if (this.serial === null || this.store === null) return false;
     try {
-      this.store.save(this.serial, this.cal);
+      this.store.save(this.serial, cal, { keepPrevious });
       return true;
     } catch (err) {
       const e = err as ImuError;

@@ -389,7 +389,7 @@ export class Pipeline {
         return this.calibration.magCalStart();
       case 'magCalStop': {
         const r = this.calibration.magCalStop();
-        this.changed(`magnetometer calibrated from ${r.points} points: field ${r.fieldStrength.toFixed(1)} µT, residual ${r.residualRms.toFixed(2)} µT, coverage ${(r.coverage * 100).toFixed(0)} %`);
+        this.changed(`magnetometer fit from ${r.points} points in use (not kept yet): field ${r.fieldStrength.toFixed(1)} µT, gaps ${r.gapsPct.toFixed(1)} %, variance ${r.variancePct.toFixed(1)} %, wobble ${r.wobblePct.toFixed(1)} %, fit error ${r.fitErrorPct.toFixed(1)} %`);
         return r;
       }
     }
