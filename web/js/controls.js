@@ -4,7 +4,7 @@
  * the page always shows what the server is actually doing. Successful changes are not logged
  * here: the server announces each one with its own `log` message.
  */
-import { MagCoverage } from './mag-coverage.js';
+import { MagCalPanel } from './mag-cal-panel.js';
 import { formatBytes } from './status-bar.js';
 import { withPrefix } from './log-panel.js';
 
@@ -38,9 +38,8 @@ export class Controls {
     this.activeFilter = '';
     /** @type {string[]} */
     this.compare = [];
-    this.calibrating = false;
-    this.coverage = new MagCoverage($('magcal-coverage'));
     this.bind();
+    this.magCal = new MagCalPanel((button, cmd, args) => this.run(button, cmd, args));
   }
 
   /**
@@ -122,22 +121,6 @@ export class Controls {
     $('replay-speed').addEventListener('change', async () => {
       await this.run(null, 'replaySpeed', { speed: Number($('replay-speed').value) });
     });
-
-    $('btn-magcal').addEventListener('click', async () => {
-      const btn = $('btn-magcal');
-      const starting = !this.calibrating;
-      const reply = starting ? await this.run(btn, 'magCalStart') : await this.run(btn, 'magCalStop');
-      if (!reply.ok) {
-        $('magcal-fit').className = 'note err';
-        $('magcal-fit').textContent = errorText(reply);
-        return;
-      }
-      this.setCalibrating(starting);
-      if ('collecting' in reply.result) {
-        this.coverage.reset();
-        $('magcal-fit').textContent = '';
-      } else this.showFit(reply.result);
-    });
   }
 
   /** @param {boolean} paused */
@@ -162,29 +145,6 @@ export class Controls {
       sel.insertBefore(o, after ?? null);
     }
     sel.value = value;
-  }
-
-  /** @param {boolean} on */
-  setCalibrating(on) {
-    this.calibrating = on;
-    $('btn-magcal').textContent = on ? 'Stop and fit' : 'Start';
-    $('magcal-state').textContent = on ? 'Collecting: turn the sensor through every direction.' : 'Turn the sensor through every direction while collecting.';
-  }
-
-  /** @param {import('./wire.js').MagCalResult} result reply of magCalStop */
-  showFit(result) {
-    const el = $('magcal-fit');
-    el.className = 'note ok';
-    const parts = [
-      `offset ${result.offset.map((v) => v.toFixed(1)).join(' / ')} µT`,
-      `field ${result.fieldStrength.toFixed(1)} µT`,
-      `residual ${result.residualRms.toFixed(2)} µT rms`,
-      `coverage ${Math.round(result.coverage * 100)} %`,
-      `${result.points} points`,
-    ];
-    $('magcal-coverage-v').textContent = `${Math.round(result.coverage * 100)} %`;
-    if (!result.stored) parts.push('not stored (no device serial)');
-    el.textContent = parts.join(' · ');
   }
 
   /**
@@ -328,23 +288,12 @@ export class Controls {
       $('replay-pos').textContent = `${rp.positionS.toFixed(1)} s of ${rp.durationS.toFixed(1)} s${rp.paused ? ' · paused' : ''}`;
     }
     const cal = st.calibration;
-    // magCalPoints is a number while a magnetometer calibration collects, else null.
-    const collecting = cal.magCalPoints !== null;
-    if (collecting !== this.calibrating) this.setCalibrating(collecting);
-    if (collecting) $('magcal-state').textContent = `Collecting (${cal.magCalPoints} points): turn the sensor through every direction.`;
+    this.magCal.setStatus(cal);
     // The bias in use, unless an estimate is running or its error is on show.
     const note = $('bias-result');
     if (!$('btn-bias').disabled && note.className !== 'note err') {
       if (cal.startupBias === 'collecting') note.textContent = 'measuring the start-up bias: hold still…';
       else note.textContent = `bias ${cal.gyroBias.map((v) => (v * R2D).toFixed(3)).join(' / ')} °/s`;
     }
-  }
-
-  /** @param {import('./wire.js').PlotMessage} msg while calibrating, its mag points fill the coverage map */
-  notePlot(msg) {
-    if (!this.calibrating) return;
-    this.coverage.add(msg.mag);
-    const c = this.coverage.fraction();
-    $('magcal-coverage-v').textContent = `${Math.round(c * 100)} %`;
   }
 }

@@ -275,7 +275,6 @@ function onMessage(msg) {
       hook.plots++;
       hook.lastPlot = msg;
       plots.push(msg);
-      controls.notePlot(msg);
       flatland.flush(msg);
       break;
     case 'status':

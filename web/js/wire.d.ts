@@ -21,6 +21,8 @@ export type {
   CommandArgs,
   CommandResult,
   MagCalResult,
+  MagCalLive,
+  CalibrationStatus,
   CourseKey,
   CourseStatus,
 } from '../../server/src/contract/ws-messages.js';

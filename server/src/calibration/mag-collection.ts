@@ -45,12 +45,13 @@ export class MagCollection {
     return this.cached.value;
   }
 
-  /** Up to MAG_CLOUD_POINTS of the points corrected with `model`, x, y, z flat, µT to 0.1. */
+  /** min(count, MAG_CLOUD_POINTS) of the points, evenly spaced in time, corrected with `model`, x, y, z flat, µT to 0.1. */
   cloud(model: Readonly<MagModel>): number[] {
-    const stride = Math.max(1, Math.ceil(this.n / MAG_CLOUD_POINTS));
+    const m = Math.min(this.n, MAG_CLOUD_POINTS);
     const out: number[] = [];
     const w = model.softIron, o = model.offset;
-    for (let i = 0; i < this.n; i += stride) {
+    for (let j = 0; j < m; j++) {
+      const i = Math.floor((j * this.n) / m);
       const x = this.points[3 * i] - o[0], y = this.points[3 * i + 1] - o[1], z = this.points[3 * i + 2] - o[2];
       for (let a = 0; a < 3; a++) out.push(Math.round((w[a][0] * x + w[a][1] * y + w[a][2] * z) * 10) / 10);
     }

@@ -49,8 +49,10 @@ export const DEFAULT_MAG_FIT_CRITERIA: Readonly<MagFitCriteria> = Object.freeze(
   maxAxisRatio: 1.5,
 });
 
-/** A criterion a fit can fail; the names the refusal's message and `details.failed` use. */
-export type MagCriterion = 'gaps' | 'variance' | 'wobble' | 'fitError' | 'field' | 'softIron';
+/** The criteria a fit can fail, in the order they are reported; the names of `details.failed` and `status.calibration.magCal.failed`. */
+export const MAG_CRITERIA = Object.freeze(['gaps', 'variance', 'wobble', 'fitError', 'field', 'softIron'] as const);
+/** One of {@link MAG_CRITERIA}. */
+export type MagCriterion = (typeof MAG_CRITERIA)[number];
 
 /** Hard/soft-iron correction: calibrated = softIron·(raw − offset). */
 export interface MagModel {

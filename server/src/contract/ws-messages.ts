@@ -10,6 +10,7 @@
  */
 import { Type, type Static, type TSchema } from '@sinclair/typebox';
 import { ACCEL_RANGES_G, DEVICE_RATE_MAX_HZ, DEVICE_RATE_MIN_HZ, GYRO_RANGES_DPS } from '../protocol/frames.js';
+import { MAG_CRITERIA } from '../calibration/mag-fit-quality.js';
 
 /** Protocol version sent in `hello`; raised on every incompatible change (see the changelog in docs/websocket.md). */
 export const PROTOCOL_VERSION = 2;
@@ -201,6 +202,29 @@ export const DeviceInfoSchema = Type.Object(
   { description: 'the latest info frame (docs/protocol.md)' },
 );
 
+const MagCriterionSchema = Type.Union(MAG_CRITERIA.map((c) => Type.Literal(c)), { description: `a plausibility criterion: ${MAG_CRITERIA.map((c) => `'${c}'`).join(', ')}` });
+/** MotionCal's four figures, %, as calibration/mag-fit-quality.ts defines them. */
+const MagFigures = {
+  gapsPct: Num('gaps, %: the 100 equal-area sphere regions, 1 per empty region, 0.2 with one point, 0.01 with two (accepted below 15)'),
+  variancePct: Num('field-magnitude variance (std / mean), % (accepted below 4.5)'),
+  wobblePct: Num("wobble: the regions' point means off their centres, % of the field (accepted below 4)"),
+  fitErrorPct: Num('fit error (normalised ellipsoid residual), %; 100 without a fit (accepted below 5)'),
+};
+
+export const MagCalLiveSchema = Type.Object(
+  {
+    points: Num('points collected'),
+    ...MagFigures,
+    fieldUt: Nullable(Num('µT'), 'field strength of the fit so far, µT (accepted 22–67), null while no fit is possible'),
+    failed: Type.Array(MagCriterionSchema, { description: 'criteria the points fail now; empty: magCalStop would accept the fit' }),
+    regions: Type.Array(Type.Number(), { description: 'points per sphere region (100), north to south, each band from longitude 0 (+x) counter-clockwise' }),
+    bands: Type.Array(Type.Number(), { description: 'regions per latitude band, north to south (1, 15, 34, 34, 15, 1): equal areas, so band boundaries are at z = 1 − 2·(regions above)/100' }),
+    centre: Type.Union([Type.Literal('fit'), Type.Literal('previous')], { description: "whose centre the figures are measured around: 'fit' (the fit so far, when it is plausible) or 'previous' (the calibration in use before)" }),
+    cloud: Type.Array(Type.Number(), { description: 'up to 400 of the points corrected around that centre, x, y, z flat, µT' }),
+  },
+  { description: 'while a magnetometer calibration collects: its figures, else null' },
+);
+
 export const CalibrationStatusSchema = Type.Object(
   {
     serial: Nullable(Type.String(), 'USB serial number the calibration is stored under, or null'),
@@ -208,8 +232,9 @@ export const CalibrationStatusSchema = Type.Object(
     magOffset: Type.Tuple([Type.Number(), Type.Number(), Type.Number()], { description: 'magnetometer hard-iron offset, µT' }),
     magSoftIron: Type.Array(Type.Array(Type.Number()), { description: 'soft-iron matrix, 3×3 rows' }),
     startupBias: Type.Union([Type.Literal('collecting'), Type.Literal('moving'), Type.Literal('done'), Type.Literal('off')], { description: "start-up bias measurement: 'collecting', 'moving', 'done' or 'off'" }),
-    magCalPoints: Nullable(Type.Number(), 'points collected while a magnetometer calibration runs, else null'),
-    magCalCoverage: Nullable(Type.Number(), 'fraction 0..1 of direction bins seen while collecting, else null'),
+    magCal: Type.Union([MagCalLiveSchema, Type.Null()], { description: 'while a magnetometer calibration collects: its figures, else null' }),
+    pending: Nullable(Type.Literal('mag'), "'mag': a new calibration is in use but not kept yet (calKeep stores it, calDiscard drops it), else null"),
+    previous: Num('earlier calibrations stored for the device (calRestorePrevious puts the latest back)'),
     updated: Nullable(Type.String(), 'when the calibration last changed (ISO 8601), null when never calibrated'),
   },
   { description: 'calibration in use' },
@@ -370,12 +395,13 @@ const args = <P extends Parameters<typeof Type.Object>[0]>(props: P) => Type.Obj
 
 export const MagCalResultSchema = Type.Object({
   offset: Type.Tuple([Type.Number(), Type.Number(), Type.Number()], { description: 'hard-iron offset, µT' }),
-  softIron: Type.Array(Type.Array(Type.Number()), { description: 'soft-iron matrix, 3×3' }),
+  softIron: Type.Array(Type.Array(Type.Number()), { description: 'soft-iron matrix, 3×3, det 1' }),
   fieldStrength: Num('field strength, µT'),
   residualRms: Num('fit residual RMS, µT'),
-  coverage: Num('fraction 0..1 of direction bins reached'),
+  axisRatio: Num("ellipsoid's longest to shortest axis (accepted up to 1.5)"),
   points: Num('points used'),
-  stored: Bool('stored for the device (false: no USB serial number)'),
+  ...MagFigures,
+  pending: Type.Literal(true, { description: 'always true: the fit is in use; calKeep stores it, calDiscard drops it' }),
 });
 
 /**
@@ -433,7 +459,25 @@ export const COMMANDS = {
   replayResume: { args: NoArgs, result: ReplayStateSchema, effect: 'resumes (replay source only)' },
   replaySpeed: { args: args({ speed: Num('speed factor', { minimum: 0.1, maximum: 10 }) }), result: ReplayStateSchema, effect: 'sets the replay speed (replay source only)' },
   magCalStart: { args: NoArgs, result: Type.Object({ collecting: Type.Literal(true) }), effect: 'starts collecting magnetometer samples' },
-  magCalStop: { args: NoArgs, result: MagCalResultSchema, effect: 'fits the ellipsoid, stores it for the device and replies with the fit' },
+  magCalStop: {
+    args: NoArgs,
+    result: MagCalResultSchema,
+    effect:
+      'fits the ellipsoid; a plausible fit ends the collection and is in use, pending (calKeep / calDiscard); an implausible one is refused with IMU_ERR_CAL_REFUSED naming the failed criteria, nothing applied or stored, collection goes on',
+  },
+  magCalCancel: { args: NoArgs, result: Type.Object({ cancelled: Bool('a collection was running') }), effect: 'ends a magnetometer collection without a fit' },
+  calKeep: {
+    args: NoArgs,
+    result: Type.Object({ kept: Type.Literal('mag'), stored: Bool('stored for the device (false: no USB serial number, kept in memory)') }),
+    effect: 'stores the pending calibration for the device; the one it replaces becomes the previous one',
+  },
+  calDiscard: { args: NoArgs, result: Type.Object({ discarded: Type.Literal('mag') }), effect: 'drops the pending calibration: the one before is in use again' },
+  calRestorePrevious: {
+    args: NoArgs,
+    result: Type.Object({ restored: Nullable(Type.String(), 'when the restored calibration was made (ISO 8601), null: back to uncalibrated') }),
+    effect: "puts the device's previous stored calibration back (undoes a keep or a clear); IMU_ERR_CALIBRATION when there is none or the device has no serial",
+  },
+  calClear: { args: NoArgs, result: Type.Object({ cleared: Bool('there was a calibration') }), effect: "removes the device's stored calibration (calRestorePrevious undoes it); uncalibrated after" },
   deviceStart: { args: NoArgs, result: Type.Object({ ack: AckSchema, info: Nullable(DeviceInfoSchema, 'the info frame after the ack') }), effect: 'starts the device stream (START)' },
   deviceStop: { args: NoArgs, result: Type.Object({ ack: AckSchema, info: Nullable(DeviceInfoSchema, 'the info frame after the ack') }), effect: 'stops the device stream (STOP)' },
   deviceInfo: { args: NoArgs, result: Type.Object({ ack: AckSchema, info: Nullable(DeviceInfoSchema, 'the info frame after the ack') }), effect: 'asks the device for an info frame (REQUEST_INFO)' },
@@ -485,6 +529,7 @@ export type RecordingState = Static<typeof RecordingStateSchema>;
 export type ReplayState = Static<typeof ReplayStateSchema>;
 export type DeviceInfo = Static<typeof DeviceInfoSchema>;
 export type CalibrationStatus = Static<typeof CalibrationStatusSchema>;
+export type MagCalLive = Static<typeof MagCalLiveSchema>;
 export type CourseStatus = Static<typeof CourseStatusSchema>;
 export type OutputStatus = Static<typeof OutputStatusSchema>;
 /** A key for a course-firmware board. */

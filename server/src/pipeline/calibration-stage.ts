@@ -13,72 +13,9 @@ import { applyCalibration, IDENTITY_CALIBRATION, type DeviceCalibration } from '
 import type { CalibrationStore } from '../calibration/calibration-store.js';
 import { StartupGyroBias } from '../calibration/gyro-bias.js';
 import { MagCollection } from '../calibration/mag-collection.js';
-import { describeFailures, type MagCriterion } from '../calibration/mag-fit-quality.js';
+import { describeFailures } from '../calibration/mag-fit-quality.js';
 import { SPHERE_BANDS } from '../calibration/sphere-regions.js';
-import type { LogLevel } from '../contract/ws-messages.js';
-
-/** MotionCal's figures while a magnetometer calibration collects (`status.calibration.magCal`). */
-export interface MagCalLive {
-  /** Points collected. */
-  points: number;
-  /** %, as in mag-fit-quality.ts. */
-  gapsPct: number;
-  variancePct: number;
-  wobblePct: number;
-  fitErrorPct: number;
-  /** Field of the fit so far, µT; null while no fit is possible. */
-  fieldUt: number | null;
-  /** Criteria the points fail now; empty: a stop would be accepted. */
-  failed: MagCriterion[];
-  /** Points per sphere region (100) around the centre in use. */
-  regions: number[];
-  /** Regions per latitude band, north to south (the layout of `regions`). */
-  bands: number[];
-  /** Whose centre the figures are measured around: the fit so far, or the calibration in use before. */
-  centre: 'fit' | 'previous';
-  /** Up to 400 of the points, corrected with that centre, x, y, z flat, µT. */
-  cloud: number[];
-}
-
-/** `status.calibration` of the status message. */
-export interface CalibrationStatus {
-  /** USB serial the calibration belongs to, or null (not stored). */
-  serial: string | null;
-  gyroBias: Vec3;
-  magOffset: Vec3;
-  magSoftIron: number[][];
-  /** Start-up bias: still measuring, or done. */
-  startupBias: 'collecting' | 'moving' | 'done' | 'off';
-  /** While a magnetometer calibration collects, its figures, else null. */
-  magCal: MagCalLive | null;
-  /** A new calibration in use but not yet kept (calKeep stores it, calDiscard goes back), else null. */
-  pending: 'mag' | null;
-  /** Earlier calibrations stored for the device (calRestorePrevious puts the latest back). */
-  previous: number;
-  /** When the calibration in use last changed, ISO 8601; null while it is the identity (never calibrated). */
-  updated: string | null;
-}
-
-/** Magnetometer calibration result (reply of `magCalStop`). */
-export interface MagCalResult {
-  /** Hard-iron offset, µT. */
-  offset: Vec3;
-  /** Soft-iron matrix, 3×3, det 1. */
-  softIron: number[][];
-  /** Field strength, µT. */
-  fieldStrength: number;
-  /** RMS of |calibrated| − field, µT. */
-  residualRms: number;
-  /** Longest to shortest axis of the ellipsoid. */
-  axisRatio: number;
-  points: number;
-  gapsPct: number;
-  variancePct: number;
-  wobblePct: number;
-  fitErrorPct: number;
-  /** Always true: the fit is in use, calKeep stores it, calDiscard drops it. */
-  pending: true;
-}
+import type { CalibrationStatus, LogLevel, MagCalLive, MagCalResult } from '../contract/ws-messages.js';
 
 interface BiasRequest {
   est: StartupGyroBias;

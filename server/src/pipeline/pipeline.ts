@@ -392,6 +392,28 @@ export class Pipeline {
         this.changed(`magnetometer fit from ${r.points} points in use (not kept yet): field ${r.fieldStrength.toFixed(1)} µT, gaps ${r.gapsPct.toFixed(1)} %, variance ${r.variancePct.toFixed(1)} %, wobble ${r.wobblePct.toFixed(1)} %, fit error ${r.fitErrorPct.toFixed(1)} %`);
         return r;
       }
+      case 'magCalCancel':
+        return this.calibration.magCalCancel();
+      case 'calKeep': {
+        const r = this.calibration.keep();
+        this.changed(r.stored ? 'calibration kept and stored for the device' : 'calibration kept in memory (the device has no USB serial number, so it is not stored)');
+        return r;
+      }
+      case 'calDiscard': {
+        const r = this.calibration.discard();
+        this.changed('new calibration discarded: the previous one is in use again');
+        return r;
+      }
+      case 'calRestorePrevious': {
+        const r = this.calibration.restorePrevious();
+        this.changed(r.restored !== null ? `previous calibration (${r.restored}) restored` : 'previous state restored: uncalibrated');
+        return r;
+      }
+      case 'calClear': {
+        const r = this.calibration.clear();
+        this.changed(r.cleared ? 'calibration cleared: uncalibrated (restore previous undoes it)' : 'nothing to clear: uncalibrated already');
+        return r;
+      }
     }
   }
 

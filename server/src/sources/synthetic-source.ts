@@ -64,6 +64,10 @@ export interface SyntheticSourceOptions {
   magNoise: number;
   /** Earth magnetic field, µT, ENU; default [0, 20, −45]. */
   magField: Vec3;
+  /** Hard-iron offset the board adds to every magnetometer reading, µT, sensor frame; default [0, 0, 0]. */
+  magHardIron: Vec3;
+  /** USB serial number the device reports (as a Teensy's descriptor does), so its calibration is stored; default none. */
+  serialNumber: string | undefined;
   /** Gyro full scale, °/s: 250, 500, 1000 or 2000; default the firmware's, 2000. */
   gyroFsDps: number;
   /** Accel full scale, g: 2, 4, 8 or 16; default the firmware's, 16. */
@@ -88,6 +92,8 @@ export const DEFAULT_SYNTHETIC_SOURCE_OPTIONS: Readonly<SyntheticSourceOptions> 
   accNoise: 0.04,
   magNoise: 0.4,
   magField: Object.freeze([0, 20, -45]) as unknown as Vec3,
+  magHardIron: Object.freeze([0, 0, 0]) as unknown as Vec3,
+  serialNumber: undefined,
   gyroFsDps: DEVICE_DEFAULT_GYRO_FS_DPS,
   accelFsG: DEVICE_DEFAULT_ACCEL_FS_G,
   asa: Object.freeze([176, 177, 165]) as unknown as [number, number, number],
@@ -145,6 +151,8 @@ export class SyntheticSource extends EventEmitter implements ByteSource {
     checkOption(Number.isInteger(o.seed), 'seed', `must be an integer, got ${o.seed}`);
     checkOption(isVec3(o.gyroBias), 'gyroBias', 'must be three finite numbers (rad/s)');
     checkOption(isVec3(o.magField), 'magField', 'must be three finite numbers (µT)');
+    checkOption(isVec3(o.magHardIron), 'magHardIron', 'must be three finite numbers (µT)');
+    checkOption(o.serialNumber === undefined || (typeof o.serialNumber === 'string' && o.serialNumber.length > 0), 'serialNumber', 'must be a non-empty string');
     for (const key of ['gyroNoise', 'accNoise', 'magNoise'] as const) {
       checkOption(Number.isFinite(o[key]) && o[key] >= 0, key, `must be ≥ 0, got ${o[key]}`);
     }
@@ -165,6 +173,7 @@ export class SyntheticSource extends EventEmitter implements ByteSource {
     this.accelFsG = o.accelFsG;
     this.magAdj = [0, 1, 2].map((k) => MAG_RES_UT * ((o.asa[k] - 128) / 256 + 1)) as Vec3;
     this.current = { kind: 'simulate', name: `synthetic (seed ${o.seed})`, state: 'closed', reconnects: 0 };
+    if (o.serialNumber !== undefined) this.current.serialNumber = o.serialNumber;
   }
 
   /** Ground truth at device time `t` s since the first sample. */
@@ -323,9 +332,9 @@ export class SyntheticSource extends EventEmitter implements ByteSource {
       f.flags = FLAG_MAG_NEW;
       this.nextMagS += 1 / MAG_RATE_HZ;
       const m = quatRotateInverse(truth.q, o.magField, this.scratch);
-      const mx = m[0] + o.magNoise * rng.gaussian();
-      const my = m[1] + o.magNoise * rng.gaussian();
-      const mz = m[2] + o.magNoise * rng.gaussian();
+      const mx = m[0] + o.magHardIron[0] + o.magNoise * rng.gaussian();
+      const my = m[1] + o.magHardIron[1] + o.magNoise * rng.gaussian();
+      const mz = m[2] + o.magHardIron[2] + o.magNoise * rng.gaussian();
       // Back into the AK8963's own axes: x_ak = y_mpu, y_ak = x_mpu, z_ak = −z_mpu.
       f.mag[0] = toCount(my / this.magAdj[0]);
       f.mag[1] = toCount(mx / this.magAdj[1]);
