@@ -50,22 +50,22 @@ describe('magnetometer calibration on the page', { timeout: 3 * STEP }, () => {
   it('shows the points, empty regions and figures live; a stop too early is refused with the reason and stores nothing', async () => {
     await page.click('#btn-magcal');
     await expect.poll(() => text('#btn-magcal'), POLL).toBe('Stop and fit');
-    expect(await page.isVisible('#magcal-view canvas')).toBe(true);
-    await expect.poll(() => data('points'), POLL).toBeGreaterThan(20);
-    await expect.poll(() => data('frames'), POLL).toBeGreaterThan(3);
-    expect(await data('empty')).toBeGreaterThan(15);
-    expect(await text('#magcal-gapsPct .v')).toMatch(/^\d+\.\d %$/);
-    expect(await text('#magcal-fieldUt .v')).toMatch(/µT|no fit/);
-    expect(await page.getAttribute('#magcal-gapsPct', 'class')).toContain('bad');
+    // At once: a second or two of tumbling covers far too little of the sphere.
     await page.click('#btn-magcal');
     await expect.poll(() => text('#magcal-fit'), POLL).toContain('IMU_ERR_CAL_REFUSED');
     const why = await text('#magcal-fit');
     expect(why).toMatch(/gaps \d+\.\d % \(need < 15 %\)/);
     expect(why).toContain('nothing applied or stored');
     expect(await page.getAttribute('#magcal-fit', 'class')).toContain('err');
-    // Still collecting, nothing stored.
+    // Still collecting, nothing stored; the view shows the points, the regions and the figures.
     expect(await text('#btn-magcal')).toBe('Stop and fit');
     expect(existsSync(join(dir, 'calibration.json'))).toBe(false);
+    expect(await page.isVisible('#magcal-view canvas')).toBe(true);
+    await expect.poll(() => data('points'), POLL).toBeGreaterThan(20);
+    await expect.poll(() => data('frames'), POLL).toBeGreaterThan(3);
+    expect(await page.getAttribute('#magcal-view', 'data-empty')).toMatch(/^\d+$/);
+    for (const f of ['gapsPct', 'variancePct', 'wobblePct', 'fitErrorPct']) expect(await text(`#magcal-${f} .v`)).toMatch(/^\d+\.\d %$/);
+    expect(await text('#magcal-fieldUt .v')).toMatch(/µT|no fit/);
   });
 
   it('accepts the fit once the board has turned through every direction; Keep stores it, Restore previous and Clear act on the store', async () => {

@@ -36,7 +36,7 @@ interface ImuHook {
   status: {
     replay: { paused: boolean } | null;
     recording: { active: boolean; bytes: number };
-    calibration: { magCalPoints: number | null } | null;
+    calibration: { magCal: { points: number } | null; pending: string | null } | null;
   } | null;
   replies: { ok: boolean }[];
   frames: number;
@@ -340,14 +340,17 @@ describe('page against serve --replay', { timeout: 2 * STEP_TIMEOUT }, () => {
 
   it('magnetometer calibration: collects with a coverage map, then shows the fit or its error', async () => {
     await page.click('#btn-magcal');
-    await waitHook((h) => (h.status?.calibration?.magCalPoints ?? 0) > 50);
+    await waitHook((h) => (h.status?.calibration?.magCal?.points ?? 0) > 50);
     await expect.poll(() => page.textContent('#btn-magcal'), POLL).toContain('Stop');
-    await waitHook(() => /%/.test(document.querySelector('#magcal-coverage-v')?.textContent ?? ''));
+    await waitHook(() => /%/.test(document.querySelector('#magcal-gapsPct .v')?.textContent ?? ''));
     await page.click('#btn-magcal');
     await waitHook(() => (document.querySelector('#magcal-fit')?.textContent ?? '') !== '');
     const fit = await page.textContent('#magcal-fit');
-    // A slow-rotation trial may not cover enough directions: then the server's error is shown.
-    expect(fit).toMatch(/residual .* µT rms|IMU_ERR_CALIBRATION/);
+    // A slow-rotation trial may not cover enough directions: then the server's refusal is shown
+    // (test/web/mag-cal-panel.test.ts drives both outcomes with a tumbling board).
+    expect(fit).toMatch(/fit in use, not kept yet|IMU_ERR_CAL_REFUSED/);
+    if (/IMU_ERR_CAL_REFUSED/.test(fit ?? '')) await page.click('#btn-magcal-cancel');
+    else await page.click('#btn-cal-discard');
     await expect.poll(() => page.textContent('#btn-magcal'), POLL).toBe('Start');
   }, 60_000);
 

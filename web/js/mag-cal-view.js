@@ -34,9 +34,8 @@ export class MagCalView {
   /** @param {HTMLElement} host element the canvas goes into (square) */
   constructor(host) {
     this.host = host;
-    this.renderer = new THREE.WebGLRenderer({ antialias: true, alpha: true });
-    this.renderer.setPixelRatio(Math.min(window.devicePixelRatio, 2));
-    host.append(this.renderer.domElement);
+    /** Made when first shown: most sessions never calibrate, so no second WebGL context for them. @type {THREE.WebGLRenderer | null} */
+    this.renderer = null;
     this.scene = new THREE.Scene();
     this.camera = new THREE.PerspectiveCamera(35, 1, 0.1, 20);
     this.camera.position.set(0, 1.1, 3.6);
@@ -55,25 +54,29 @@ export class MagCalView {
     /** Frames drawn (tests read it from `data-frames`). */
     this.frames = 0;
     this.running = false;
-    this.onResize();
   }
 
   onResize() {
     const w = Math.max(1, this.host.clientWidth);
-    this.renderer.setSize(w, w);
+    this.renderer?.setSize(w, w);
   }
 
   /** Draws while shown; stops the loop when hidden. @param {boolean} on */
   setRunning(on) {
     if (on === this.running) return;
     this.running = on;
+    if (on && this.renderer === null) {
+      this.renderer = new THREE.WebGLRenderer({ antialias: true, alpha: true });
+      this.renderer.setPixelRatio(Math.min(window.devicePixelRatio, 2));
+      this.host.append(this.renderer.domElement);
+    }
     if (on) this.onResize();
-    this.renderer.setAnimationLoop(on ? () => this.render() : null);
+    this.renderer?.setAnimationLoop(on ? () => this.render() : null);
   }
 
   render() {
     this.group.rotation.y += 0.004;
-    this.renderer.render(this.scene, this.camera);
+    this.renderer?.render(this.scene, this.camera);
     this.frames++;
     this.host.dataset.frames = String(this.frames);
   }
