@@ -13,14 +13,24 @@ import { startBridge, type Bridge } from '../../server/src/server/bridge.js';
 import { CalibrationStore } from '../../server/src/calibration/calibration-store.js';
 import { tumblingDevice, TUMBLE_HARD_IRON } from '../helpers/tumbling-device.js';
 
-type Msg = Record<string, any>;
+import type { CalibrationStatus, MagCalResult, StatusMessage } from '../../server/src/contract/ws-messages.js';
+
+interface Msg {
+  type: string;
+  id?: number;
+  ok?: boolean;
+  error?: { code: string; message: string };
+  result?: unknown;
+}
+type Status = StatusMessage & { calibration: CalibrationStatus };
+const calOf = (reply: Msg): CalibrationStatus => (reply.result as Status).calibration;
 let bridge: Bridge | null = null;
 afterEach(async () => {
   await bridge?.close();
   bridge = null;
 });
 
-async function connect(b: Bridge): Promise<{ cmd(cmd: string, args?: object): Promise<Msg>; status(pred: (s: Msg) => boolean): Promise<Msg>; close(): void }> {
+async function connect(b: Bridge): Promise<{ cmd(cmd: string, args?: object): Promise<Msg>; status(pred: (s: Status) => boolean): Promise<Status>; close(): void }> {
   const ws = new WebSocket(`ws://127.0.0.1:${b.http.port}/ws`, { origin: b.http.origin });
   const msgs: Msg[] = [];
   const waiters: Array<[(m: Msg) => boolean, (m: Msg) => void]> = [];
@@ -45,7 +55,7 @@ async function connect(b: Bridge): Promise<{ cmd(cmd: string, args?: object): Pr
       ws.send(JSON.stringify({ type: 'cmd', id: n, cmd, args }));
       return until((m) => m.type === 'reply' && m.id === n);
     },
-    status: (pred) => until((m) => m.type === 'status' && pred(m)),
+    status: (pred) => until((m) => m.type === 'status' && pred(m as unknown as Status)) as unknown as Promise<Status>,
     close: () => ws.close(),
   };
 }
@@ -57,17 +67,17 @@ describe('magnetometer calibration over the WebSocket', () => {
     const c = await connect(bridge);
     expect(await c.cmd('magCalStart')).toMatchObject({ ok: true, result: { collecting: true } });
     // Two seconds at rest: 200 magnetometer points.
-    const st = await c.status((s) => (s.calibration.magCal?.points ?? 0) >= 200);
-    expect(st.calibration.magCal.gapsPct).toBeGreaterThan(98);
-    expect(st.calibration.magCal.centre).toBe('previous');
+    const st = (await c.status((s) => (s.calibration.magCal?.points ?? 0) >= 200)).calibration.magCal!;
+    expect(st.gapsPct).toBeGreaterThan(98);
+    expect(st.centre).toBe('previous');
     const reply = await c.cmd('magCalStop');
     expect(reply).toMatchObject({ ok: false, error: { code: 'IMU_ERR_CAL_REFUSED' } });
-    expect(reply.error.message).toMatch(/gaps 9\d\.\d % \(need < 15 %\)/);
-    expect(reply.error.message).toMatch(/field/);
-    expect(reply.error.message).toContain('nothing applied or stored');
-    const after = (await c.cmd('getStatus')).result;
-    expect(after.calibration).toMatchObject({ pending: null, previous: 0, updated: null, magOffset: [0, 0, 0] });
-    expect(after.calibration.magCal).not.toBeNull(); // still collecting
+    expect(reply.error!.message).toMatch(/gaps 9\d\.\d % \(need < 15 %\)/);
+    expect(reply.error!.message).toMatch(/field/);
+    expect(reply.error!.message).toContain('nothing applied or stored');
+    const after = calOf(await c.cmd('getStatus'));
+    expect(after).toMatchObject({ pending: null, previous: 0, updated: null, magOffset: [0, 0, 0] });
+    expect(after.magCal).not.toBeNull(); // still collecting
     expect(existsSync(join(dir, 'calibration.json'))).toBe(false);
     expect(await c.cmd('calKeep')).toMatchObject({ ok: false, error: { code: 'IMU_ERR_CALIBRATION' } });
     expect(await c.cmd('magCalCancel')).toMatchObject({ ok: true, result: { cancelled: true } });
@@ -81,23 +91,24 @@ describe('magnetometer calibration over the WebSocket', () => {
     const c = await connect(bridge);
     expect((await c.cmd('magCalStart')).ok).toBe(true);
     const live = await c.status((s) => s.calibration.magCal !== null && s.calibration.magCal.failed.length === 0 && s.calibration.magCal.points > 1500);
-    expect(live.calibration.magCal.centre).toBe('fit');
-    expect(live.calibration.magCal.cloud.length).toBe(1200);
-    const stop = await c.cmd('magCalStop');
-    expect(stop).toMatchObject({ ok: true, result: { pending: true } });
-    expect(stop.result.gapsPct).toBeLessThan(15);
-    expect(stop.result.fieldStrength).toBeCloseTo(Math.hypot(0, 20, -45), 0);
-    for (let i = 0; i < 3; i++) expect(stop.result.offset[i]).toBeCloseTo(TUMBLE_HARD_IRON[i], 0);
-    expect((await c.cmd('getStatus')).result.calibration).toMatchObject({ pending: 'mag', magCal: null });
+    expect(live.calibration.magCal!.centre).toBe('fit');
+    expect(live.calibration.magCal!.cloud.length).toBe(1200);
+    const reply = await c.cmd('magCalStop');
+    expect(reply).toMatchObject({ ok: true, result: { pending: true } });
+    const stop = reply.result as MagCalResult;
+    expect(stop.gapsPct).toBeLessThan(15);
+    expect(stop.fieldStrength).toBeCloseTo(Math.hypot(0, 20, -45), 0);
+    for (let i = 0; i < 3; i++) expect(stop.offset[i]).toBeCloseTo(TUMBLE_HARD_IRON[i], 0);
+    expect(calOf(await c.cmd('getStatus'))).toMatchObject({ pending: 'mag', magCal: null });
     expect(existsSync(join(dir, 'calibration.json'))).toBe(false);
     expect(await c.cmd('calKeep')).toMatchObject({ ok: true, result: { kept: 'mag', stored: true } });
     const reread = new CalibrationStore({ dir });
     reread.load();
     expect(reread.get('SYN-1')!.magOffset[0]).toBeCloseTo(TUMBLE_HARD_IRON[0], 0);
-    expect((await c.cmd('getStatus')).result.calibration).toMatchObject({ pending: null, previous: 1, serial: 'SYN-1' });
+    expect(calOf(await c.cmd('getStatus'))).toMatchObject({ pending: null, previous: 1, serial: 'SYN-1' });
     // Restore previous: uncalibrated, as before.
     expect(await c.cmd('calRestorePrevious')).toMatchObject({ ok: true, result: { restored: null } });
-    expect((await c.cmd('getStatus')).result.calibration).toMatchObject({ magOffset: [0, 0, 0], updated: null, previous: 0 });
+    expect(calOf(await c.cmd('getStatus'))).toMatchObject({ magOffset: [0, 0, 0], updated: null, previous: 0 });
     reread.load();
     expect(reread.get('SYN-1')).toBeNull();
     expect(await c.cmd('calRestorePrevious')).toMatchObject({ ok: false, error: { code: 'IMU_ERR_CALIBRATION' } });
@@ -111,7 +122,7 @@ describe('magnetometer calibration over the WebSocket', () => {
     expect(await c.cmd('calClear')).toMatchObject({ ok: true, result: { cleared: true } });
     reread.load();
     expect(reread.get('SYN-1')).toBeNull();
-    expect((await c.cmd('getStatus')).result.calibration.magOffset).toEqual([0, 0, 0]);
+    expect(calOf(await c.cmd('getStatus')).magOffset).toEqual([0, 0, 0]);
     expect(await c.cmd('calRestorePrevious')).toMatchObject({ ok: true, result: { restored: kept!.updated } });
     reread.load();
     expect(reread.get('SYN-1')).toEqual(kept);
