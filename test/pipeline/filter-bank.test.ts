@@ -1,6 +1,9 @@
 import { describe, it, expect } from 'vitest';
 import { FilterBank } from '../../server/src/pipeline/filter-bank.js';
 import type { ImuSample } from '../../server/src/sample.js';
+import { createFilter } from '../../server/src/fusion/filter-registry.js';
+import type { OrientationFilter } from '../../server/src/fusion/orientation-filter.js';
+import type { Quat } from '../../server/src/math/quat.js';
 
 const still = (i: number): ImuSample => ({ seq: i, tUs: i * 1000, t: i / 1000, dt: 0.001, gyr: [0, 0, 0.5], acc: [0, 0, 9.81], mag: [20, 0, -40], flags: 0 });
 
@@ -39,5 +42,35 @@ describe('FilterBank', () => {
       noMag.update(still(i));
     }
     expect(withMag.quat()).not.toEqual(noMag.quat());
+  });
+});
+
+describe('FilterBank: no non-finite state persists (issue 10)', () => {
+  it('a filter whose orientation turns non-finite is reset to its initial state, reported once, and tracks again', () => {
+    const resets: string[] = [];
+    const bank = new FilterBank({ filter: 'gyro', onReset: (n) => resets.push(n) });
+    bank.setCompare(['mahony']);
+    const sample = (i: number): ImuSample => ({ seq: i, tUs: i * 5000, t: i * 0.005, dt: 0.005, gyr: [0.1, 0, 0], acc: [0, 0, 9.81], mag: [20, 0, -40], flags: 0 });
+    for (let i = 0; i < 10; i++) bank.update(sample(i));
+    // A filter whose update blew up (the shipped filters guard their own maths; this double stands
+    // for one that does not): its orientation reads NaN until it is reset.
+    const holder = bank as unknown as { main: OrientationFilter };
+    const real = holder.main;
+    let broken = true;
+    holder.main = Object.assign(Object.create(real) as OrientationFilter, {
+      getQuat: (out?: Quat) => (broken ? [Number.NaN, 0, 0, 0] : real.getQuat(out)),
+      reset: () => {
+        broken = false;
+        real.reset();
+      },
+    });
+    bank.update(sample(10));
+    expect(resets).toEqual(['gyro']);
+    expect(bank.quat().every(Number.isFinite)).toBe(true);
+    for (let i = 11; i < 100; i++) bank.update(sample(i));
+    expect(resets).toEqual(['gyro']);
+    expect(bank.quat().every(Number.isFinite)).toBe(true);
+    expect(bank.rateOf()[0]).toBeCloseTo(0.1, 3);
+    expect(bank.mainParams()).toEqual(createFilter('gyro').getParams());
   });
 });

@@ -21,6 +21,8 @@ export interface FilterBankOptions {
   useMag?: boolean;
   /** What the filters get for a clipped sample (clip-guard.ts). Default 'withhold'. */
   clipPolicy?: ClipPolicy;
+  /** Called when a filter's orientation or rate became non-finite and the filter was reset (IMU_ERR_FILTER_RESET). */
+  onReset?: (filter: string) => void;
 }
 
 /** Runs the filters for each sample; all outputs are read through the getters after `update`. */
@@ -34,11 +36,16 @@ export class FilterBank {
   private readonly rate: Vec3 = [0, 0, 0];
   private readonly flatOut: Vec3 = [0, 0, 0];
   private readonly guard: ClipGuard;
+  private readonly onReset: (filter: string) => void;
+  /** Scratch of the per-sample finite check (no allocation per sample). */
+  private readonly checkQ: Quat = [1, 0, 0, 0];
+  private readonly checkV: Vec3 = [0, 0, 0];
 
   /** Throws `IMU_ERR_UNKNOWN_FILTER` for an unknown `options.filter`. */
   constructor(options: FilterBankOptions) {
     this.useMag = options.useMag ?? true;
     this.guard = new ClipGuard(options.clipPolicy ?? 'withhold');
+    this.onReset = options.onReset ?? (() => undefined);
     this.main = createFilter(options.filter);
   }
 
@@ -47,8 +54,27 @@ export class FilterBank {
     const mag = this.useMag ? s.mag : null;
     const clip = s.clip ?? 0;
     this.guard.update(this.main, s.gyr, s.acc, mag, s.dt, clip);
-    for (let i = 0; i < this.compare.length; i++) this.guard.update(this.compare[i], s.gyr, s.acc, mag, s.dt, clip);
+    this.keepFinite(this.main);
+    for (let i = 0; i < this.compare.length; i++) {
+      this.guard.update(this.compare[i], s.gyr, s.acc, mag, s.dt, clip);
+      this.keepFinite(this.compare[i]);
+    }
     this.guard.update(this.flat, s.gyr, s.acc, null, s.dt, clip);
+    this.keepFinite(this.flat);
+  }
+
+  /**
+   * No non-finite state persists: a filter whose orientation or rate is no longer finite (an
+   * extreme parameter, a numerical blow-up) is reset to its initial state (identity, not
+   * initialised: the next samples initialise it from the accelerometer and magnetometer again),
+   * keeping its params, and reported.
+   */
+  private keepFinite(f: OrientationFilter): void {
+    const q = f.getQuat(this.checkQ);
+    const r = f.getRate(this.checkV);
+    if (Number.isFinite(q[0] + q[1] + q[2] + q[3] + r[0] + r[1] + r[2])) return;
+    f.reset();
+    this.onReset(f.name);
   }
 
   /** Name of the main filter. */

@@ -166,7 +166,11 @@ export class Pipeline {
       this.log('warn', `device: ${n} more log line${n === 1 ? '' : 's'} from the device not shown (more than ${DEVICE_LOG_PER_S} lines/s)`),
     );
     this.link = new DeviceLink(source, { log: (level, message, code) => this.log(level, message, code), changed: () => this.pushStatus() }, link);
-    this.bank = new FilterBank({ filter: this.opts.filter, useMag: this.opts.useMag });
+    this.bank = new FilterBank({
+      filter: this.opts.filter,
+      useMag: this.opts.useMag,
+      onReset: (name) => this.log('warn', `filter ${name}: its state became non-finite; reset to its initial state (it initialises again from the next samples)`, 'IMU_ERR_FILTER_RESET'),
+    });
     const store = this.opts.calibrationStore;
     const loaded = store?.load();
     if (loaded?.error) this.serverLog('warn', loaded.error.message, loaded.error.code);
