@@ -13,13 +13,20 @@ const DIR = join(__dirname, '../../data/broad');
 const trials = readdirSync(DIR).filter((f) => f.endsWith('.csv.gz')).sort().map((f) => readTrial(join(DIR, f)));
 const series = trials.map((tr) => trialSeries(tr, 'device'));
 
+let online9DScores: ErrorScore[] | undefined;
+/** Per-trial 9D scores of the default filter (computed once: two tests use them). */
+function online9D(): ErrorScore[] {
+  online9DScores ??= trials.map((tr, i) => evaluateTrial(tr, { filter: DEFAULT_FILTER_NAME, feed: 'device', useMag: true }, series[i]).score);
+  return online9DScores;
+}
+
 function mean(o: Omit<EvalOptions, 'filter'>): ErrorScore {
   return meanScore(trials.map((tr, i) => evaluateTrial(tr, { filter: DEFAULT_FILTER_NAME, feed: 'device', ...o }, series[i]).score));
 }
 
 // Thresholds sit a little above the measured means on this path (`imu-bridge eval data/broad/*.csv.gz`,
-// with --no-mag, with --offline): 9D 2.065°/0.697°, 6D incl 0.711° heading 1.768°, offline 9D 1.732°/0.544°.
-// Issue 12's targets (9D 2.00°/0.66°, 6D incl 0.66°, offline 1.65°) are not reached yet (docs/fusion.md).
+// with --no-mag, with --offline): 9D 2.065°/0.697°, 6D incl 0.711° heading 1.768°, offline 9D 1.637°/0.544°.
+// Issue 12's targets 9D 2.00°/0.66° and 6D incl 0.66° are not reached yet (docs/fusion.md).
 const baseline = readBaseline(join(__dirname, '../../data/baselines/vqf-reference.json'));
 /** Largest excess of the default filter's 9D total over the reference VQF's, deg. */
 const MAX_EXCESS_OVER_VQF = 0.3;
@@ -29,7 +36,7 @@ describe('accuracy of the default filter on the ten bundled BROAD trials, as the
   });
 
   it('9D: total ≤ 2.1°, inclination ≤ 0.71°, and no trial more than 0.3° worse than the reference VQF', () => {
-    const scores = trials.map((tr, i) => evaluateTrial(tr, { filter: DEFAULT_FILTER_NAME, feed: 'device', useMag: true }, series[i]).score);
+    const scores = online9D();
     const s = meanScore(scores);
     expect(s.total_deg).toBeLessThan(2.1);
     expect(s.inclination_deg).toBeLessThan(0.71);
@@ -61,9 +68,12 @@ describe('accuracy of the default filter on the ten bundled BROAD trials, as the
     }
   });
 
-  it('offline smoother 9D: total ≤ 1.8°, inclination ≤ 0.6°', () => {
-    const s = mean({ useMag: true, offline: true });
-    expect(s.total_deg).toBeLessThan(1.8);
+  it('offline smoother 9D: total ≤ 1.65°, inclination ≤ 0.6°, and no trial worse than the online filter', () => {
+    const scores = trials.map((tr, i) => evaluateTrial(tr, { filter: DEFAULT_FILTER_NAME, feed: 'device', useMag: true, offline: true }, series[i]).score);
+    const s = meanScore(scores);
+    expect(s.total_deg).toBeLessThan(1.65);
     expect(s.inclination_deg).toBeLessThan(0.6);
+    const online = online9D();
+    trials.forEach((tr, i) => expect(scores[i].total_deg, tr.name).toBeLessThanOrEqual(online[i].total_deg));
   });
 });

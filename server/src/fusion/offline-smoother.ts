@@ -31,7 +31,12 @@ export interface SmoothInput {
 
 /** Settings of the 9D heading-offset smoother. */
 export interface OfflineHeadingParams {
-  /** Magnetometer heading noise per sample, rad (default 0.05). */
+  /**
+   * Magnetometer heading error per sample, rad (default 0.15): the field's heading in the smoothed
+   * 6D frame errs by tilt error × tan(dip), calibration residuals that change with orientation and
+   * sensor noise, several degrees in all and correlated over seconds, which a white-noise model
+   * can only cover with a larger variance (docs/fusion.md, offline smoother).
+   */
   headingNoise: number;
   /** Extra heading noise per rad/s of rotation rate, s (default 0.03). */
   headingRateNoise: number;
@@ -45,16 +50,19 @@ export interface OfflineHeadingParams {
   fieldDipTol: number;
   /** Margin dropped on both sides of a disturbed stretch, s (default 1). */
   disturbanceMargin: number;
+  /** 1: a magnetometer value repeated on following rows (held) is used once (default 1; 0: every row). */
+  newMagSamplesOnly: number;
 }
 
 export const DEFAULT_OFFLINE_HEADING_PARAMS: Readonly<OfflineHeadingParams> = Object.freeze({
-  headingNoise: 0.05,
+  headingNoise: 0.15,
   headingRateNoise: 0.03,
   headingDrift: 1e-3,
   fieldWindow: 0.5,
   fieldNormTol: 0.05,
   fieldDipTol: (4 * Math.PI) / 180,
   disturbanceMargin: 1,
+  newMagSamplesOnly: 1,
 });
 
 /** Options of {@link smoothOffline}. */
@@ -135,23 +143,43 @@ function applyHeadingOffset(q: Float64Array, input: SmoothInput, p: OfflineHeadi
   for (let i = 0; i < n; i++) count += ok[i];
   if (count === 0) return; // no trustworthy field anywhere: keep the 6D heading
 
-  // RTS smoother of the random walk δ with measurements z_i (variance r_i) where ok.
-  const xf = new Float64Array(n), pf = new Float64Array(n);
-  const qd = p.headingDrift * p.headingDrift;
+  // A magnetometer sample held over several IMU rows is one measurement, not one per row.
+  if (p.newMagSamplesOnly) {
+    for (let i = n - 1; i > 0; i--) {
+      const k = 3 * i;
+      if (mag[k] === mag[k - 3] && mag[k + 1] === mag[k - 2] && mag[k + 2] === mag[k - 1]) ok[i] = 0;
+    }
+  }
+  // Measurement variance per accepted sample: r_i = headingNoise² + (headingRateNoise·|ω_i|)².
+  const r = new Float64Array(n);
   const r0 = p.headingNoise * p.headingNoise;
+  for (let i = 0; i < n; i++) {
+    if (!ok[i]) continue;
+    const k = 3 * i;
+    const sr = p.headingRateNoise * Math.sqrt(gyr[k] * gyr[k] + gyr[k + 1] * gyr[k + 1] + gyr[k + 2] * gyr[k + 2]);
+    r[i] = r0 + sr * sr;
+  }
+  const xs = new Float64Array(n);
+  smoothHeading(z, ok, r, t, p.headingDrift * p.headingDrift, xs);
+  for (let i = 0; i < n; i++) rotateHeading(q, i, xs[i]);
+}
+
+/**
+ * Rauch–Tung–Striebel smoother of the random walk δ (rate variance `qd` rad²/s) from measurements
+ * `z` rad of variance `r` where `ok`: the smoothed δ into `xs`.
+ */
+function smoothHeading(z: Float64Array, ok: Uint8Array, r: Float64Array, t: Float64Array, qd: number, xs: Float64Array): void {
+  const n = z.length;
+  const xf = new Float64Array(n), pf = new Float64Array(n);
   let x = 0, pv = Infinity;
   for (let i = 0; i < n; i++) {
     if (i > 0) pv += qd * (t[i] - t[i - 1]);
     if (ok[i]) {
-      const k = 3 * i;
-      const gr = Math.sqrt(gyr[k] * gyr[k] + gyr[k + 1] * gyr[k + 1] + gyr[k + 2] * gyr[k + 2]);
-      const sr = p.headingRateNoise * gr;
-      const r = r0 + sr * sr;
       if (pv === Infinity) {
         x = z[i];
-        pv = r;
+        pv = r[i];
       } else {
-        const gain = pv / (pv + r);
+        const gain = pv / (pv + r[i]);
         x = wrapAngle(x + gain * wrapAngle(z[i] - x));
         pv *= 1 - gain;
       }
@@ -159,13 +187,11 @@ function applyHeadingOffset(q: Float64Array, input: SmoothInput, p: OfflineHeadi
     xf[i] = x;
     pf[i] = pv;
   }
-  let xs = xf[n - 1];
-  rotateHeading(q, n - 1, xs);
+  xs[n - 1] = xf[n - 1];
   for (let i = n - 2; i >= 0; i--) {
     // Before the first accepted sample pf is infinite: the smoothed value just carries back.
     const c = pf[i] === Infinity ? 0 : pf[i] / (pf[i] + qd * (t[i + 1] - t[i]));
-    xs = wrapAngle(xf[i] + c * wrapAngle(xs - xf[i]));
-    rotateHeading(q, i, xs);
+    xs[i] = wrapAngle(xf[i] + c * wrapAngle(xs[i + 1] - xf[i]));
   }
 }
 
