@@ -94,6 +94,34 @@ describe('fuse / eval / synth', () => {
     expect(bad.stderr).toMatch(/IMU_ERR_FILE.*needs finite total, heading and inclination/);
   });
 
+  it('synth/eval --accel-fs: a fast translation clips at ±4 g; fuse and eval take a --clip-policy, pass (the default) scores better than withhold', async () => {
+    // 35 s of trial 16 (fast translation) where its peaks pass 4 g.
+    const lines = gunzipSync(readFileSync('data/broad/16_undisturbed_fast_translation_B.csv.gz')).toString('utf8').split('\n');
+    const head = lines.findIndex((l) => l.startsWith('t,'));
+    const short = join(dir, '16_undisturbed_fast_translation_B.csv');
+    writeFileSync(short, [...lines.slice(0, head + 1), ...lines.slice(head + 9000, head + 19_000)].join('\n') + '\n');
+    const dump = join(dir, 'trial16-4g.dump');
+    expect(await runCli(['synth', short, '--out', dump, '--accel-fs', '4'], bufferIo())).toBe(EXIT_OK);
+    const fused = bufferIo();
+    expect(await runCli(['fuse', dump, '--out', join(dir, 'est16.csv')], fused)).toBe(EXIT_OK);
+    expect(fused.stdout).toMatch(/clipped [1-9]\d*/);
+    const scores: Record<string, number> = {};
+    for (const policy of ['pass', 'withhold']) {
+      const io = bufferIo();
+      expect(await runCli(['eval', short, '--accel-fs', '4', '--clip-policy', policy, '--json'], io)).toBe(EXIT_OK);
+      const j = JSON.parse(io.stdout) as { clipPolicy: string; ranges: object; trials: Array<{ score: { total_deg: number } }> };
+      expect(j).toMatchObject({ clipPolicy: policy, ranges: { accelFsG: 4, gyroFsDps: 2000 } });
+      scores[policy] = j.trials[0].score.total_deg;
+    }
+    expect(scores.pass).toBeLessThan(scores.withhold);
+    const bad = bufferIo();
+    expect(await runCli(['synth', short, '--out', dump, '--accel-fs', '3'], bad)).toBe(EXIT_USAGE);
+    expect(bad.stderr).toContain("option '--accel-fs': expected one of 2, 4, 8, 16, got '3'");
+    const badPolicy = bufferIo();
+    expect(await runCli(['fuse', dump, '--out', join(dir, 'z.csv'), '--clip-policy', 'ignore'], badPolicy)).toBe(EXIT_USAGE);
+    expect(badPolicy.stderr).toContain("option '--clip-policy': expected one of pass, withhold, got 'ignore'");
+  }, 60_000);
+
   it('exit codes: usage errors 2, runtime errors 1 with the code', async () => {
     const io = bufferIo();
     expect(await runCli(['fuse', TRIAL, '--out', join(dir, 'x.csv'), '--filter', 'nope'], io)).toBe(EXIT_USAGE);

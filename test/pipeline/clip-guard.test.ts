@@ -1,5 +1,5 @@
 import { describe, it, expect } from 'vitest';
-import { ClipGuard } from '../../server/src/pipeline/clip-guard.js';
+import { ClipGuard, DEFAULT_CLIP_POLICY } from '../../server/src/pipeline/clip-guard.js';
 import { FilterBank } from '../../server/src/pipeline/filter-bank.js';
 import { listFilters, createFilter } from '../../server/src/fusion/filter-registry.js';
 import { CLIP_ACC_X, CLIP_GYR_Z, type ImuSample } from '../../server/src/sample.js';
@@ -11,8 +11,8 @@ const level = (i: number, clip = 0, acc: Vec3 = [0, 0, G]): ImuSample => ({ seq:
 
 describe('ClipGuard', () => {
   for (const { name } of listFilters()) {
-    it(`${name}: a clipped accelerometer sample corrects no tilt; an unclipped one does`, () => {
-      const guard = new ClipGuard();
+    it(`${name}: under 'withhold' a clipped accelerometer sample corrects no tilt; an unclipped one does`, () => {
+      const guard = new ClipGuard('withhold');
       const f = createFilter(name);
       for (let i = 0; i < 2000; i++) guard.update(f, [0, 0, 0], [0, 0, G], null, 0.001, 0);
       const before = f.getQuat();
@@ -28,8 +28,8 @@ describe('ClipGuard', () => {
     });
   }
 
-  it('still integrates the gyro of a clipped sample (the only reading there is)', () => {
-    const guard = new ClipGuard();
+  it("'withhold' still integrates the gyro of a clipped sample (the only reading there is)", () => {
+    const guard = new ClipGuard('withhold');
     const f = createFilter('gyro'), ref = createFilter('gyro');
     // 50 ms at 34.9 rad/s (±2000 °/s full scale) about z.
     for (let i = 0; i < 50; i++) {
@@ -40,9 +40,10 @@ describe('ClipGuard', () => {
     expect(Math.abs(f.getQuat()[3])).toBeGreaterThan(0.7);
   });
 
-  it("policy 'pass' gives the reading as it is", () => {
+  it("policy 'pass', the default, gives the reading as it is (docs/fusion.md, \"Clipped readings\")", () => {
+    expect(DEFAULT_CLIP_POLICY).toBe('pass');
     const a = createFilter('madgwick'), b = createFilter('madgwick');
-    const guard = new ClipGuard('pass');
+    const guard = new ClipGuard();
     for (let i = 0; i < 100; i++) {
       guard.update(a, [0.1, 0, 0], [50, 0, G], null, 0.001, CLIP_ACC_X);
       b.update([0.1, 0, 0], [50, 0, G], null, 0.001);
@@ -51,7 +52,7 @@ describe('ClipGuard', () => {
   });
 
   it('FilterBank applies it to the main and the comparison filters', () => {
-    const bank = new FilterBank({ filter: 'madgwick' });
+    const bank = new FilterBank({ filter: 'madgwick', clipPolicy: 'withhold' });
     bank.setCompare(['mahony']);
     for (let i = 0; i < 2000; i++) bank.update(level(i));
     const q0 = [...bank.quat()];

@@ -59,3 +59,10 @@ export function numberOption(name: string, value: string, min: number, max: numb
   }
   return v;
 }
+
+/** Parses an option that takes one of `allowed` (numbers or names), or throws a UsageError naming it. */
+export function choiceOption<T extends string | number>(name: string, value: string, allowed: readonly T[]): T {
+  const found = allowed.find((a) => String(a) === value.trim());
+  if (found === undefined) throw new UsageError(`option '--${name}': expected one of ${allowed.join(', ')}, got '${value}'`);
+  return found;
+}

@@ -6,8 +6,10 @@ import type { ErrorScore } from '../dataset/broad-metric.js';
 import type { PredictionScore } from './prediction-score.js';
 import { evaluateTrials, readBaseline, type BaselineScore, type TrialResult } from './trial-evaluation.js';
 import { checkFilterName, warnIgnoredFilter } from './fuse-command.js';
-import { numberOption, UsageError, type CliIo } from './cli-io.js';
+import { choiceOption, numberOption, UsageError, type CliIo } from './cli-io.js';
 import { checkInputFile } from './input-file-check.js';
+import { addRangeOptions, rangeOptions } from './synth-command.js';
+import { CLIP_POLICIES, DEFAULT_CLIP_POLICY, type ClipPolicy } from '../pipeline/clip-guard.js';
 
 /** A trial beside its baseline score: `delta` = ours − baseline (total, degrees); `worse` when > 0. */
 export interface BaselineComparison {
@@ -70,7 +72,7 @@ export function formatEvalTable(res: { trials: TrialResult[]; mean: ErrorScore }
 
 /** Adds `eval` to `program`. */
 export function registerEvalCommand(program: Command, io: CliIo): void {
-  program
+  const command = program
     .command('eval')
     .description('score a filter on dataset trials fed as the device sends them (RMSE of total, heading and inclination error, degrees)')
     .argument('<trials...>', 'trial CSVs (.csv/.csv.gz)')
@@ -81,8 +83,12 @@ export function registerEvalCommand(program: Command, io: CliIo): void {
     .option('--baseline <file>', 'print each trial beside these scores (JSON {"9d": {trial: {total, heading, inclination}}, "6d": ...}, degrees) and flag the trials scored worse')
     .option('--offline', 'score the offline forward/backward smoother (VQF-based) instead of --filter')
     .option('--json', 'print JSON instead of a table')
-    .action((paths: string[], o: { filter: string; mag: boolean; predict?: string; csv?: boolean; baseline?: string; offline?: boolean; json?: boolean }, cmd: Command) => {
+    .option('--clip-policy <policy>', `what the filter gets for a sample at full scale (${CLIP_POLICIES.join(', ')}; docs/fusion.md)`, DEFAULT_CLIP_POLICY);
+  addRangeOptions(command).action(
+    (paths: string[], o: { filter: string; mag: boolean; predict?: string; csv?: boolean; baseline?: string; offline?: boolean; json?: boolean; clipPolicy: string; accelFs: string; gyroFs: string }, cmd: Command) => {
       checkFilterName(o.filter);
+      const clipPolicy: ClipPolicy = choiceOption('clip-policy', o.clipPolicy, CLIP_POLICIES);
+      const ranges = rangeOptions(o);
       warnIgnoredFilter(cmd, o.offline === true, io);
       for (const p of paths) checkInputFile(p, 'eval', ['trial-csv'], 'trial');
       const predictMs = o.predict === undefined ? undefined : numberOption('predict', o.predict, 0, 500);
@@ -93,18 +99,20 @@ export function registerEvalCommand(program: Command, io: CliIo): void {
       let res: ReturnType<typeof evaluateTrials>;
       const feed = o.csv === true ? 'csv' : 'device';
       try {
-        res = evaluateTrials(paths, { filter: o.filter, useMag: o.mag, predictMs, feed, offline: o.offline === true }, (d) => bar?.update(d));
+        res = evaluateTrials(paths, { filter: o.filter, useMag: o.mag, predictMs, feed, offline: o.offline === true, ranges, clipPolicy }, (d) => bar?.update(d));
       } finally {
         bar?.stop();
       }
       const cmp = baseline === null ? undefined : compareWithBaseline(res.trials, baseline.modes[o.mag ? '9d' : '6d']);
       if (o.json === true) {
         const trials = res.trials.map((t, i) => (cmp ? { ...t, ...cmp[i] } : t));
-        io.out(JSON.stringify({ filter: o.filter, useMag: o.mag, feed, ...(baseline ? { baseline: { file: o.baseline, source: baseline.source } } : {}), trials, mean: res.mean }, null, 2));
+        io.out(JSON.stringify({ filter: o.filter, useMag: o.mag, feed, ...(feed === 'device' ? { ranges } : {}), clipPolicy, ...(baseline ? { baseline: { file: o.baseline, source: baseline.source } } : {}), trials, mean: res.mean }, null, 2));
         return;
       }
-      const what = `${o.offline === true ? 'offline smoother' : o.filter}${o.mag ? '' : ' (6D)'}, ${feed === 'csv' ? 'CSV values' : 'as the device sends it'}`;
+      const device = `as the device sends it${ranges.accelFsG !== 16 || ranges.gyroFsDps !== 2000 ? ` at ±${ranges.accelFsG} g, ±${ranges.gyroFsDps} °/s` : ''}`;
+      const what = `${o.offline === true ? 'offline smoother' : o.filter}${o.mag ? '' : ' (6D)'}, ${feed === 'csv' ? 'CSV values' : device}${clipPolicy === DEFAULT_CLIP_POLICY ? '' : `, clip policy ${clipPolicy}`}`;
       const base = baseline === null ? '' : `, beside ${o.baseline}${baseline.source ? ` (${baseline.source})` : ''}`;
       io.out(`${what}${base}\n${formatEvalTable(res, predictMs !== undefined, cmp)}`);
-    });
+    },
+  );
 }

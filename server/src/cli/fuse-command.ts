@@ -4,8 +4,9 @@ import type { Command } from 'commander';
 import { ImuError } from '../errors.js';
 import { DEFAULT_FILTER_NAME, listFilters } from '../fusion/filter-registry.js';
 import { loadSeries, runFilter, runOffline, type SampleSeries } from './sample-series.js';
-import { UsageError, type CliIo } from './cli-io.js';
+import { choiceOption, UsageError, type CliIo } from './cli-io.js';
 import { checkInputFile } from './input-file-check.js';
+import { CLIP_POLICIES, DEFAULT_CLIP_POLICY, type ClipPolicy } from '../pipeline/clip-guard.js';
 import type { SessionCounters } from '../pipeline/device-session.js';
 
 /** The CSV text of estimates `quats` (4·n) at the series' times. */
@@ -50,12 +51,14 @@ export function registerFuseCommand(program: Command, io: CliIo): void {
     .option('--filter <name>', `filter (${listFilters().map((f) => f.name).join(', ')})`, DEFAULT_FILTER_NAME)
     .option('--no-mag', 'do not use the magnetometer (6D)')
     .option('--offline', 'offline forward/backward smoother (VQF-based; --filter is not used)')
-    .action((input: string, o: { out: string; filter: string; mag: boolean; offline?: boolean }, cmd: Command) => {
+    .option('--clip-policy <policy>', `what the filter gets for a sample at full scale (${CLIP_POLICIES.join(', ')}; docs/fusion.md)`, DEFAULT_CLIP_POLICY)
+    .action((input: string, o: { out: string; filter: string; mag: boolean; offline?: boolean; clipPolicy: string }, cmd: Command) => {
       checkFilterName(o.filter);
       warnIgnoredFilter(cmd, o.offline === true, io);
+      const clipPolicy: ClipPolicy = choiceOption('clip-policy', o.clipPolicy, CLIP_POLICIES);
       const kind = checkInputFile(input, 'fuse', ['dump', 'trial-csv']) as 'dump' | 'trial-csv';
       const { series, counters } = loadSeries(input, kind);
-      const quats = o.offline === true ? runOffline(series, o.mag) : runFilter(series, { filter: o.filter, useMag: o.mag }).quats;
+      const quats = o.offline === true ? runOffline(series, o.mag) : runFilter(series, { filter: o.filter, useMag: o.mag, clipPolicy }).quats;
       try {
         writeFileSync(o.out, estimatesCsv(series, quats));
       } catch (err) {

@@ -5,7 +5,7 @@ import type { Quat } from '../math/quat.js';
 import type { Vec3 } from '../math/vec3.js';
 import { readTrial, type Trial } from '../dataset/trial-reader.js';
 import { DeviceSession, type SessionCounters } from '../pipeline/device-session.js';
-import { ClipGuard, type ClipPolicy } from '../pipeline/clip-guard.js';
+import { ClipGuard, DEFAULT_CLIP_POLICY, type ClipPolicy } from '../pipeline/clip-guard.js';
 import { createFilter } from '../fusion/filter-registry.js';
 import { smoothOffline } from '../fusion/offline-smoother.js';
 
@@ -126,7 +126,7 @@ export function runFilter(s: SampleSeries, opts: { filter: string; useMag: boole
   const m: Vec3 = [0, 0, 0];
   const q: Quat = [1, 0, 0, 0];
   const r: Vec3 = [0, 0, 0];
-  const guard = new ClipGuard(opts.clipPolicy ?? 'withhold');
+  const guard = new ClipGuard(opts.clipPolicy ?? DEFAULT_CLIP_POLICY);
   for (let i = 0; i < s.n; i++) {
     const k = 3 * i;
     for (let c = 0; c < 3; c++) {

@@ -8,7 +8,8 @@
 import { readFileSync } from 'node:fs';
 import { ImuError } from '../errors.js';
 import { readTrial, type Trial } from '../dataset/trial-reader.js';
-import { synthDump } from '../dataset/synth-dump.js';
+import { synthDump, type SynthDumpOptions } from '../dataset/synth-dump.js';
+import type { ClipPolicy } from '../pipeline/clip-guard.js';
 import { meanScore, scoreTrial, type ErrorScore } from '../dataset/broad-metric.js';
 import { runFilter, runOffline, seriesFromDump, seriesFromTrial, type SampleSeries } from './sample-series.js';
 import { scorePrediction, type PredictionScore } from './prediction-score.js';
@@ -35,20 +36,24 @@ export interface EvalOptions {
   predictMs?: number;
   /** Score the offline smoother instead of `filter` (no prediction). */
   offline?: boolean;
+  /** Device feed: the ranges the dump is synthesised at; default the firmware's. */
+  ranges?: Pick<SynthDumpOptions, 'accelFsG' | 'gyroFsDps'>;
+  /** What the filter gets for a clipped sample; default clip-guard's. */
+  clipPolicy?: ClipPolicy;
 }
 
-/** The trial as the filter gets it under `feed`; throws when the dump does not decode to one sample per row. */
-export function trialSeries(trial: Trial, feed: TrialFeed = 'device'): SampleSeries {
-  const series = feed === 'csv' ? seriesFromTrial(trial) : seriesFromDump(synthDump(trial));
+/** The trial as the filter gets it under `feed` (device: at `ranges`); throws when the dump does not decode to one sample per row. */
+export function trialSeries(trial: Trial, feed: TrialFeed = 'device', ranges: EvalOptions['ranges'] = {}): SampleSeries {
+  const series = feed === 'csv' ? seriesFromTrial(trial) : seriesFromDump(synthDump(trial, ranges));
   if (series.n !== trial.length) throw new ImuError('IMU_ERR_BAD_TRIAL', `${trial.name}: the dump decoded to ${series.n} samples, the trial has ${trial.length}`, { trial: trial.name });
   return series;
 }
 
 /** Scores one trial (RMSE total/heading/inclination, degrees); `series` if already made by {@link trialSeries} for `o.feed`. */
-export function evaluateTrial(trial: Trial, o: EvalOptions, series: SampleSeries = trialSeries(trial, o.feed)): TrialResult {
+export function evaluateTrial(trial: Trial, o: EvalOptions, series: SampleSeries = trialSeries(trial, o.feed, o.ranges)): TrialResult {
   const sixD = !o.useMag;
   if (o.offline === true) return { trial: trial.name, score: scoreTrial(runOffline(series, o.useMag), trial, { sixD }) };
-  const run = runFilter(series, { filter: o.filter, useMag: o.useMag });
+  const run = runFilter(series, { filter: o.filter, useMag: o.useMag, clipPolicy: o.clipPolicy });
   const r: TrialResult = { trial: trial.name, score: scoreTrial(run.quats, trial, { sixD }) };
   if (o.predictMs !== undefined) r.prediction = scorePrediction(run, trial, o.predictMs, sixD);
   return r;

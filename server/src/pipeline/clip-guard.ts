@@ -1,17 +1,19 @@
 /**
- * Keeps clipped readings from steering any orientation filter (the same rule for every filter,
- * through the `OrientationFilter` interface only). A sample with an accelerometer axis at full
- * scale measures no direction of gravity, and one with a gyro axis at full scale turned faster
- * than it says: for such a sample the filter gets, instead of the measured acceleration, the
- * gravity its own estimate predicts (`q* ⊗ (0, 0, g) ⊗ q`), which makes every tilt correction — and
- * every bias update driven by it — zero, and no magnetometer. The gyro reading, the only one there
- * is, is still integrated. Allocation-free.
+ * What the filters get for a sample with an axis at full scale (the same rule for every filter,
+ * through the `OrientationFilter` interface only). Policy `pass` (the default) feeds the reading as
+ * it is; `withhold` feeds, instead of the measured acceleration, the gravity the filter's own
+ * estimate predicts (`q* ⊗ (0, 0, g) ⊗ q`: no tilt correction, no bias update from it) and no
+ * magnetometer, and still integrates the gyro.
  *
- * Measured (docs/architecture.md, "Clipping"): with the firmware's ±16 g no bundled trial clips; at
- * ±4 g a clipped reading is a bound nearer the truth than "gravity only", so averaging filters
- * (VQF's inertial low-pass) score better with policy `pass` on the two trials that clip. The
- * policy is therefore an option; `withhold` is the default because a clipped reading is no
- * measurement of the direction of gravity.
+ * Why `pass` (docs/fusion.md, "Clipped readings"): on a clipped accelerometer axis the true value
+ * lies beyond full scale and gravity's share of it within ±1 g, so the reading lies between the
+ * gravity-only value and the truth, on every clipped axis of every sample: passing it is always
+ * the smaller error. The filters' tilt correction averages the specific force (VQF low-passes it
+ * in the inertial frame for seconds), counting on the linear acceleration to average out; replacing
+ * the peaks by gravity removes one side of it and tilts the estimate (BROAD trial 16 at ±4 g:
+ * VQF 8.5° passed, 19.9° withheld). A clipped gyro axis under-reads the turn and nothing can
+ * restore the missing rotation; withholding the accelerometer and magnetometer then removes the
+ * only corrections left. Clipping is still marked per sample, counted and shown (`status.clip`).
  */
 import { quatRotateInverse, type Quat } from '../math/quat.js';
 import type { Vec3 } from '../math/vec3.js';
@@ -24,14 +26,17 @@ const UP_G: Readonly<Vec3> = Object.freeze([0, 0, STANDARD_GRAVITY]) as unknown 
 export type ClipPolicy = 'withhold' | 'pass';
 
 /** The policies, for option checks. */
-export const CLIP_POLICIES: readonly ClipPolicy[] = Object.freeze(['withhold', 'pass']);
+export const CLIP_POLICIES: readonly ClipPolicy[] = Object.freeze(['pass', 'withhold']);
 
-/** Feeds filters, withholding the corrections of clipped samples; see the file header. */
+/** The policy the bridge and the CLI use unless told otherwise. */
+export const DEFAULT_CLIP_POLICY: ClipPolicy = 'pass';
+
+/** Feeds filters under a {@link ClipPolicy}; see the file header. */
 export class ClipGuard {
   private readonly q: Quat = [1, 0, 0, 0];
   private readonly acc: Vec3 = [0, 0, 0];
 
-  constructor(readonly policy: ClipPolicy = 'withhold') {}
+  constructor(readonly policy: ClipPolicy = DEFAULT_CLIP_POLICY) {}
 
   /** `f.update` for one sample whose `clip` bits (ImuSample.clip) are given. */
   update(f: OrientationFilter, gyr: Readonly<Vec3>, acc: Readonly<Vec3>, mag: Readonly<Vec3> | null, dt: number, clip: number): void {

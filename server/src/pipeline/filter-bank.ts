@@ -1,7 +1,7 @@
 /**
  * The filters a sample goes through: the main filter, up to six comparison filters and the
  * flatland angles. Params are remembered per filter name, so switching back keeps them. Clipped
- * samples correct no filter (`clip-guard.ts`).
+ * samples reach every filter under one policy (`clip-guard.ts`).
  */
 import { ImuError } from '../errors.js';
 import type { Quat } from '../math/quat.js';
@@ -11,7 +11,7 @@ import type { FilterFlags, OrientationFilter } from '../fusion/orientation-filte
 import { FlatlandFilter } from '../fusion/flatland-filter.js';
 import { createFilter } from '../fusion/filter-registry.js';
 import { MAX_COMPARE, type FlatAngles } from '../contract/ws-messages.js';
-import { ClipGuard, type ClipPolicy } from './clip-guard.js';
+import { ClipGuard, DEFAULT_CLIP_POLICY, type ClipPolicy } from './clip-guard.js';
 
 /** Options of {@link FilterBank}. */
 export interface FilterBankOptions {
@@ -19,7 +19,7 @@ export interface FilterBankOptions {
   filter: string;
   /** Feed the magnetometer to the filters. Default true. */
   useMag?: boolean;
-  /** What the filters get for a clipped sample (clip-guard.ts). Default 'withhold'. */
+  /** What the filters get for a clipped sample (clip-guard.ts). Default 'pass'. */
   clipPolicy?: ClipPolicy;
   /** Called when a filter's orientation or rate became non-finite and the filter was reset (IMU_ERR_FILTER_RESET). */
   onReset?: (filter: string) => void;
@@ -44,7 +44,7 @@ export class FilterBank {
   /** Throws `IMU_ERR_UNKNOWN_FILTER` for an unknown `options.filter`. */
   constructor(options: FilterBankOptions) {
     this.useMag = options.useMag ?? true;
-    this.guard = new ClipGuard(options.clipPolicy ?? 'withhold');
+    this.guard = new ClipGuard(options.clipPolicy ?? DEFAULT_CLIP_POLICY);
     this.onReset = options.onReset ?? (() => undefined);
     this.main = createFilter(options.filter);
   }
