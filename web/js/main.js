@@ -18,6 +18,7 @@ import { Controls } from './controls.js';
 import { CompareView } from './compare-view.js';
 import { FlatlandView } from './flatland-view.js';
 import { CoursePanel } from './course-panel.js';
+import { DevicePanel } from './device-panel.js';
 import { VrTab } from './vr-tab.js';
 
 const HEAD_POS = new THREE.Vector3(0, 1.05, 0);
@@ -43,6 +44,7 @@ const TEXT_PERIOD_MS = 100;
 /** @type {CompareView} */ let compareView;
 /** @type {FlatlandView} */ let flatland;
 /** @type {CoursePanel} */ let coursePanel;
+/** @type {DevicePanel} */ let devicePanel;
 /** @type {HTMLElement} */ let host;
 /** @type {VrTab} */ let vrTab;
 
@@ -164,6 +166,7 @@ function init() {
   socket = new BridgeSocket(bridgeUrl(), { onMessage, onState });
   controls = new Controls(socket, log);
   coursePanel = new CoursePanel(socket, log);
+  devicePanel = new DevicePanel(socket, log);
 
   document.getElementById('btn-recenter')?.addEventListener('click', recenter);
   document.getElementById('btn-reset-view')?.addEventListener('click', resetView);
@@ -282,6 +285,7 @@ function onMessage(msg) {
       statusBar.update(msg);
       controls.setStatus(msg);
       coursePanel.setStatus(msg);
+      devicePanel.setStatus(msg);
       break;
     case 'hello':
       hook.hello = msg;

@@ -1,4 +1,4 @@
-/** The HTTP server: serves web/, the two vendored browser libraries and a few small JSON answers, nothing else. */
+/** The HTTP server: serves web/, the two vendored browser libraries, the README (as text) and a few small JSON answers, nothing else. */
 import { randomBytes, timingSafeEqual } from 'node:crypto';
 import { createServer, type IncomingMessage, type Server, type ServerResponse } from 'node:http';
 import { createReadStream, promises as fsp } from 'node:fs';
@@ -60,6 +60,8 @@ export function newAccessToken(): string {
 function formatHost(host: string): string {
   return host.includes(':') && !host.startsWith('[') ? `[${host}]` : host;
 }
+
+const README_FILE: { file: string; mount: StaticMount } = { file: packagePath('README.md'), mount: { prefix: '/README.md', dir: packagePath('.') } };
 
 /** The static mounts of the bridge: the page, and three and uPlot wherever npm installed them. */
 export function bridgeMounts(webDir: string): StaticMount[] {
@@ -145,7 +147,8 @@ async function handleRequest(
     res.end(req.method === 'HEAD' ? undefined : body);
     return;
   }
-  const found = resolveStaticFile(rawPath, mounts);
+  // The README (its "Nothing moves?" checklist, linked from the page) ships with every install.
+  const found = rawPath === '/README.md' ? README_FILE : resolveStaticFile(rawPath, mounts);
   if (found === null) {
     sendError(res, h, rawPath.startsWith('/') ? 404 : 400, 'not found');
     return;
