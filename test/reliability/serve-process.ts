@@ -27,14 +27,14 @@ export interface ServeProcess {
   readonly running: boolean;
 }
 
-/** Starts `serve ARGS --http-port 0 --record-dir TMP` and resolves once it prints its URL; killed at the end of the test. */
-export async function startServe(args: string[]): Promise<ServeProcess> {
+/** Starts `serve ARGS --http-port 0 --record-dir TMP` (more environment in `env`) and resolves once it prints its URL; killed at the end of the test. */
+export async function startServe(args: string[], env: Record<string, string> = {}): Promise<ServeProcess> {
   const recordDir = mkdtempSync(join(tmpdir(), 'imu-rel-rec-'));
   const configDir = mkdtempSync(join(tmpdir(), 'imu-rel-cfg-'));
   const child = spawn(process.execPath, [BIN, 'serve', ...args, '--http-port', '0', '--record-dir', recordDir], {
     cwd: REPO,
     stdio: ['ignore', 'pipe', 'pipe'],
-    env: { ...process.env, IMU_BRIDGE_CONFIG_DIR: configDir },
+    env: { ...process.env, IMU_BRIDGE_CONFIG_DIR: configDir, ...env },
   });
   onTestFinished(() => {
     if (child.exitCode === null && child.signalCode === null) child.kill('SIGKILL');

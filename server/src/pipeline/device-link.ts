@@ -70,7 +70,7 @@ export interface AckReport {
   status: string;
   detail: number;
   /** Host time of the ack, ms since the epoch. */
-  at_ms: number;
+  atMs: number;
 }
 
 /** The `status.link` part of the status message. */
@@ -237,7 +237,7 @@ export class DeviceLink {
 
   /** An ack frame: settles the oldest pending command of that type. */
   ack(a: AckFrame): void {
-    const report: AckReport = { cmd: nameOfType(a.cmd), status: ACK_TEXT[a.status] ?? `status ${a.status}`, detail: a.detail, at_ms: Date.now() };
+    const report: AckReport = { cmd: nameOfType(a.cmd), status: ACK_TEXT[a.status] ?? `status ${a.status}`, detail: a.detail, atMs: Date.now() };
     this.lastAck = report;
     const p = this.pending.find((x) => x.type === a.cmd && x.ack === null);
     if (p === undefined) {

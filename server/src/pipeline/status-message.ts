@@ -56,7 +56,7 @@ export function buildStatus(s: StatusSnapshot): StatusMessage {
       protocol: s.link.protocol,
       supported: [...s.link.supported],
       infoRequests: s.link.info_requests,
-      lastAck: s.link.last_ack === null ? null : { cmd: s.link.last_ack.cmd, status: s.link.last_ack.status, detail: s.link.last_ack.detail, atMs: s.link.last_ack.at_ms },
+      lastAck: s.link.last_ack === null ? null : { cmd: s.link.last_ack.cmd, status: s.link.last_ack.status, detail: s.link.last_ack.detail, atMs: s.link.last_ack.atMs },
       pending: s.link.pending,
       ...(s.link.error ? { error: s.link.error } : {}),
       unsupportedDevice: s.unsupportedDevice,
