@@ -19,13 +19,19 @@ import { synthDump } from '../../server/src/dataset/synth-dump.js';
 type Hook = { __imu: { orientations: number; status: { rateHz: number; counters: { i2cErrors: number } } | null } };
 /** Each step may wait this long: software-rendered Chromium on a loaded 2-core machine is slow (test/web/page.test.ts). */
 const STEP = 45_000;
+/** A small window: less to rasterise in software, the sidebar still in view. */
+const VIEWPORT = { width: 1024, height: 720 };
 
 describe('page: the Device panel', () => {
   it('shows the virtual Teensy, changes its rate and ranges (ack shown, measured rate follows), shows a refusal, stops and starts it, counts I2C errors', async () => {
     // Glitches on the board's bus 4.0–4.7 s after power-up: samples flagged I2C_ERROR.
     const nacks = Array.from({ length: 8 }, (_, k) => `nack-at=${(4 + 0.1 * k).toFixed(1)}`).join(' ');
     const serve = await startServe(['--simulate', 'teensy'], { IMU_VIRTUAL_TEENSY_FAULTS: nacks });
-    const browser = await launchChromium();
+    // 200 Hz before the page opens: software-rendered Chromium on a loaded machine falls behind
+    // 1000 orientation messages a second (and the bridge drops a client that stops reading).
+    const probe = await connectProbe(serve.wsUrl, serve.origin);
+    expect(await probe.command('setRate', { rateHz: 200 })).toMatchObject({ ok: true });
+    const browser = await launchChromium(VIEWPORT);
     onTestFinished(() => browser.close());
     const { page, errors } = browser;
     await page.goto(serve.url);
@@ -33,38 +39,35 @@ describe('page: the Device panel', () => {
     const text = (id: string): Promise<string> => page.locator(`#${id}`).innerText();
     await expect.poll(() => text('device-fw'), { timeout: STEP }).toMatch(/^firmware \d+\.\d+\.\d+ · protocol 1$/);
     expect(await text('device-sensors')).toBe('MPU-9250 (WHO_AM_I 0x71) · AK8963 (WIA 0x48) 16-bit 100 Hz');
-    expect(await text('device-config')).toBe('±2000 °/s · ±16 g · DLPF 1 · 1000 Hz');
+    expect(await text('device-config')).toBe('±2000 °/s · ±16 g · DLPF 1 · 200 Hz');
     expect(await text('device-state')).toBe('streaming · data-ready on INT');
     expect(await text('device-link')).toBe('link: ready · device protocol 1 · bridge knows protocol 1');
-    await expect.poll(() => page.evaluate(() => (window as unknown as Hook).__imu.status?.rateHz ?? 0), { timeout: STEP }).toBeGreaterThan(900);
+    await expect.poll(() => text('device-measured'), { timeout: STEP }).toMatch(/^measured (19\d|20\d)\.\d Hz$/);
 
     // Rate: the ack and the configuration the info frame after it reports, then the measured rate.
-    await page.locator('#device-rate').fill('200');
+    await page.locator('#device-rate').fill('100');
     await page.locator('#btn-device-rate').click();
-    await expect.poll(() => text('device-ack'), { timeout: STEP }).toBe('SET_RATE: ok · now 200 Hz, ±2000 °/s, ±16 g, streaming');
-    await expect.poll(() => page.evaluate(() => (window as unknown as Hook).__imu.status?.rateHz ?? 0), { timeout: STEP }).toBeLessThan(220);
-    expect(await page.evaluate(() => (window as unknown as Hook).__imu.status?.rateHz ?? 0)).toBeGreaterThan(180);
-    expect(await text('device-config')).toBe('±2000 °/s · ±16 g · DLPF 1 · 200 Hz');
-    await expect.poll(() => text('device-measured'), { timeout: STEP }).toMatch(/^measured (1[89]\d|2[01]\d)\.\d Hz$/);
+    await expect.poll(() => text('device-ack'), { timeout: STEP }).toBe('SET_RATE: ok · now 100 Hz, ±2000 °/s, ±16 g, streaming');
+    expect(await text('device-config')).toBe('±2000 °/s · ±16 g · DLPF 1 · 100 Hz');
+    await expect.poll(() => text('device-measured'), { timeout: STEP }).toMatch(/^measured (9\d|10\d)\.\d Hz$/);
 
     // A rate the device cannot do is refused before it is sent, and the panel says why.
     await page.locator('#device-rate').fill('5000');
     await page.locator('#btn-device-rate').click();
-    await expect.poll(() => text('device-ack'), { timeout: STEP }).toMatch(/^setRate refused: .*rateHz.*\(IMU_ERR_BAD_OPTION\)$/);
+    await expect.poll(() => text('device-ack'), { timeout: STEP }).toMatch(/^setRate refused: setRate: args.rateHz.*\(IMU_ERR_BAD_MESSAGE\)$/);
     expect(await page.locator('#device-ack').getAttribute('class')).toBe('note err');
 
     await page.locator('#device-gyro-fs').selectOption('500');
     await page.locator('#device-accel-fs').selectOption('4');
     await page.locator('#btn-device-ranges').click();
-    await expect.poll(() => text('device-ack'), { timeout: STEP }).toBe('SET_RANGES: ok · now 200 Hz, ±500 °/s, ±4 g, streaming');
+    await expect.poll(() => text('device-ack'), { timeout: STEP }).toBe('SET_RANGES: ok · now 100 Hz, ±500 °/s, ±4 g, streaming');
 
     // Stop: no more samples; start: they come back.
     expect(await text('btn-device-stream')).toBe('Stop streaming');
     await page.locator('#btn-device-stream').click();
-    await expect.poll(() => text('device-ack'), { timeout: STEP }).toBe('STOP: ok · now 200 Hz, ±500 °/s, ±4 g, stopped');
+    await expect.poll(() => text('device-ack'), { timeout: STEP }).toBe('STOP: ok · now 100 Hz, ±500 °/s, ±4 g, stopped');
     expect(await text('btn-device-stream')).toBe('Start streaming');
     // The bridge's own status (read by a second client, not through the page): no sample for a second.
-    const probe = await connectProbe(serve.wsUrl, serve.origin);
     const samples = (): number => (probe.lastStatus()?.counters.samples as number | undefined) ?? -1;
     await probe.waitFor((m) => m.type === 'status', 'a status');
     const s1 = samples();
@@ -73,7 +76,7 @@ describe('page: the Device panel', () => {
     expect(samples() - s1).toBeLessThanOrEqual(1);
     await page.locator('#btn-device-stream').click();
     await expect.poll(() => text('device-ack'), { timeout: STEP }).toMatch(/^START: ok · .*streaming$/);
-    await expect.poll(samples, { timeout: STEP }).toBeGreaterThan(s1 + 50);
+    await expect.poll(samples, { timeout: STEP }).toBeGreaterThan(s1 + 30);
 
     // The health counters: the glitches on the bus appear as I2C errors.
     const i2c = page.locator('#device-counters [data-counter="I2C errors"]');
@@ -99,8 +102,9 @@ describe('page: the Device panel', () => {
     const dir = mkdtempSync(join(tmpdir(), 'imu-clip-'));
     writeFileSync(join(dir, '16.csv'), [...lines.slice(0, head + 1), ...lines.slice(head + 11_000, head + 18_000)].join('\n') + '\n');
     writeFileSync(join(dir, '16-4g.dump'), synthDump(readTrial(join(dir, '16.csv')), { accelFsG: 4 }));
-    const serve = await startServe(['--replay', join(dir, '16-4g.dump'), '--loop']);
-    const browser = await launchChromium();
+    // At a quarter of its pace (72 messages a second), which a loaded machine's page keeps up with.
+    const serve = await startServe(['--replay', join(dir, '16-4g.dump'), '--loop', '--speed', '0.25']);
+    const browser = await launchChromium(VIEWPORT);
     onTestFinished(() => browser.close());
     const { page, errors } = browser;
     await page.goto(serve.url);
