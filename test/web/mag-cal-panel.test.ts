@@ -48,18 +48,22 @@ afterAll(async () => {
 
 describe('magnetometer calibration on the page', { timeout: 3 * STEP }, () => {
   it('shows the points, empty regions and figures live; a stop too early is refused with the reason and stores nothing', async () => {
+    // The board's stream stopped (the device's STOP command): whenever the page's clicks arrive,
+    // the collection has no points to cover the sphere with.
+    await bridge.pipeline.command({ cmd: 'deviceStop' });
     await page.click('#btn-magcal');
     await expect.poll(() => text('#btn-magcal'), POLL).toBe('Stop and fit');
-    // At once: a second or two of tumbling covers far too little of the sphere.
     await page.click('#btn-magcal');
     await expect.poll(() => text('#magcal-fit'), POLL).toContain('IMU_ERR_CAL_REFUSED');
     const why = await text('#magcal-fit');
-    expect(why).toMatch(/gaps \d+\.\d % \(need < 15 %\)/);
+    expect(why).toMatch(/gaps 100\.0 % \(need < 15 %\)/);
+    expect(why).toMatch(/field: no fit/);
     expect(why).toContain('nothing applied or stored');
     expect(await page.getAttribute('#magcal-fit', 'class')).toContain('err');
     // Still collecting, nothing stored; the view shows the points, the regions and the figures.
     expect(await text('#btn-magcal')).toBe('Stop and fit');
     expect(existsSync(join(dir, 'calibration.json'))).toBe(false);
+    await bridge.pipeline.command({ cmd: 'deviceStart' });
     expect(await page.isVisible('#magcal-view canvas')).toBe(true);
     await expect.poll(() => data('points'), POLL).toBeGreaterThan(20);
     await expect.poll(() => data('frames'), POLL).toBeGreaterThan(3);
