@@ -153,11 +153,16 @@ describe('info frames outside the MPU-9250 spec (pty → bridge → WebSocket)',
     expect(plots.length).toBeGreaterThan(0);
     // Every sample converted at ±4 g (8192 counts = 1 g), none at the claimed ±3 g (0.75 g).
     for (const p of plots) for (const z of p.acc[2]) expect(z).toBeCloseTo(9.80665, 2);
-    const st = (await probe.command('getStatus')).result as { device: { accelFsG: number; rateHz: number } };
+    const st = (await probe.command('getStatus')).result as { device: { accelFsG: number; rateHz: number }; counters: { samples: number } };
     expect(st.device.accelFsG).toBe(4);
     expect(st.device.rateHz).toBe(1000);
+    // Every sample converted (the held ones once the valid frame came); a burst may skip orientation
+    // messages for a client that has not read the previous ones yet (the hub's slow-client rule).
+    expect(st.counters.samples).toBe(600);
     const seqs = probe.orientations().map((o) => o.seq);
-    expect(seqs).toEqual(Array.from({ length: 600 }, (_, i) => i));
+    for (let i = 1; i < seqs.length; i++) expect(seqs[i]).toBeGreaterThan(seqs[i - 1]);
+    expect(seqs[0]).toBe(0);
+    expect(seqs.at(-1)).toBe(599);
     for (const o of probe.orientations()) expect(allFinite(o)).toBe(true);
     await dev.close();
   });
