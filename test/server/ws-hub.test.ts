@@ -6,6 +6,7 @@ import { WebSocket } from 'ws';
 import { startHttpServer, type HttpServerHandle } from '../../server/src/server/http-server.js';
 import { WsHub, type WsHubOptions } from '../../server/src/server/ws-hub.js';
 import { ImuError } from '../../server/src/errors.js';
+import { FakeClock } from '../helpers/fake-clock.js';
 import type { AnyCommandResult, Command, HelloMessage, ServerMessage } from '../../server/src/contract/ws-messages.js';
 
 let h: HttpServerHandle;
@@ -165,27 +166,45 @@ describe('WsHub', () => {
     fast.ws.close();
   });
 
-  it('a page that reads slower than the stream gets only the newest once 64 KiB are unread, not megabytes later', async () => {
+  it('a page that reads slower than the stream gets only the newest once 64 KiB are unread for 200 ms, not megabytes later', async () => {
     // The kernel's socket buffers take megabytes before bufferedAmount grows: without the probes
     // a starved page fell ~15 s behind on loopback, and its heartbeat pong behind that.
-    await setup();
+    const clock = new FakeClock();
+    await setup({ clock });
     const slow = await connect();
     await slow.next((m) => m.type === 'hello');
     const sock = (slow.ws as unknown as { _socket: { pause(): void; resume(): void } })._socket;
     sock.pause();
     const pad = 'p'.repeat(1000);
-    for (let seq = 0; seq < 1000; seq++) hub.broadcastDroppable({ type: 'orientation', seq, pad } as unknown as ServerMessage);
+    // 100 KiB at once: more than 64 KiB unread, but no pong could have come back yet.
+    for (let seq = 0; seq < 100; seq++) hub.broadcastDroppable({ type: 'orientation', seq, pad } as unknown as ServerMessage);
+    expect(hub.clientsBehind).toBe(0);
+    expect(hub.droppedMessages).toBe(0);
+    // Still nothing read 300 ms later: behind; the rest waits for the page (newest kept).
+    clock.advance(300);
+    for (let seq = 100; seq < 1000; seq++) hub.broadcastDroppable({ type: 'orientation', seq, pad } as unknown as ServerMessage);
     expect(hub.clientsBehind).toBe(1);
-    // About 64 messages of ~1 KiB went out, the rest waited for the page (newest kept).
-    expect(hub.droppedMessages).toBeGreaterThan(900);
+    expect(hub.droppedMessages).toBeGreaterThan(850);
     sock.resume();
     // Reading the pings answers them: the pending newest goes at once.
     await slow.next((m) => m.type === 'orientation' && m.seq === 999);
     const got = slow.msgs.filter((m) => m.type === 'orientation').map((m) => m.seq as number);
-    expect(got.length).toBeLessThan(80);
+    expect(got.length).toBeLessThan(180);
     expect(got.slice(0, -1)).toEqual(got.slice(0, -1).map((_x, i) => i));
     expect(hub.clientsBehind).toBe(0);
     slow.ws.close();
+  });
+
+  it('a burst to a page that reads gets every message (a backlog decoded at once is not a slow page)', async () => {
+    await setup({ clock: new FakeClock() });
+    const c = await connect();
+    await c.next((m) => m.type === 'hello');
+    const pad = 'b'.repeat(1000);
+    for (let seq = 0; seq < 1000; seq++) hub.broadcastDroppable({ type: 'orientation', seq, pad } as unknown as ServerMessage);
+    await c.next((m) => m.type === 'orientation' && m.seq === 999);
+    expect(c.msgs.filter((m) => m.type === 'orientation')).toHaveLength(1000);
+    expect(hub.droppedMessages).toBe(0);
+    c.ws.close();
   });
 
   it('a page that keeps up gets every message', async () => {

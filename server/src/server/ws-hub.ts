@@ -38,6 +38,12 @@ export interface WsHubOptions {
    * makes every client answer) says how far it has read.
    */
   maxUnreadBytes?: number;
+  /**
+   * …and only once the oldest unanswered probe is older than this, ms. Default 200. Within one
+   * burst (a replay fast-forward, a USB stall's backlog decoded at once) no pong can have come back
+   * yet, so a client reading as fast as it can would look behind; a starved page stays behind.
+   */
+  lagGraceMs?: number;
   /** A probe ping follows every this many bytes sent to a client. Default 8 KiB. */
   probeEveryBytes?: number;
   /** Commands per second per client (token bucket refill). Default 50. */
@@ -64,6 +70,7 @@ export const DEFAULT_WS_HUB_OPTIONS: Readonly<Required<WsHubOptions>> = Object.f
   dropAboveBytes: 64 * 1024,
   terminateAboveBytes: 2 * 1024 * 1024,
   maxUnreadBytes: 64 * 1024,
+  lagGraceMs: 200,
   probeEveryBytes: 8 * 1024,
   commandsPerS: 50,
   commandBurst: 50,
@@ -94,7 +101,7 @@ interface Client {
   sentBytes: number;
   readBytes: number;
   /** Unanswered probe pings, oldest first: payload id and `sentBytes` when sent. */
-  probes: Array<{ id: number; atBytes: number }>;
+  probes: Array<{ id: number; atBytes: number; atMs: number }>;
   nextProbeId: number;
 }
 
@@ -308,7 +315,7 @@ export class WsHub {
       const id = c.nextProbeId++ >>> 0;
       const payload = Buffer.alloc(4);
       payload.writeUInt32BE(id);
-      c.probes.push({ id, atBytes: c.sentBytes });
+      c.probes.push({ id, atBytes: c.sentBytes, atMs: this.opts.clock.now() });
       c.ws.ping(payload);
     }
   }
@@ -326,9 +333,10 @@ export class WsHub {
     return true;
   }
 
-  /** More than `maxUnreadBytes` sent to the client and not yet read. */
+  /** More than `maxUnreadBytes` sent to the client and not yet read, and its oldest unanswered probe older than `lagGraceMs`. */
   private behind(c: Client): boolean {
-    return c.sentBytes - c.readBytes > this.opts.maxUnreadBytes;
+    if (c.sentBytes - c.readBytes <= this.opts.maxUnreadBytes) return false;
+    return c.probes.length > 0 && this.opts.clock.now() - c.probes[0].atMs > this.opts.lagGraceMs;
   }
 
   private heartbeat(): void {
