@@ -16,7 +16,7 @@ import { CalibrationStore } from '../../server/src/calibration/calibration-store
 import { IDENTITY_CALIBRATION } from '../../server/src/calibration/calibration.js';
 import { SyntheticSource } from '../../server/src/sources/synthetic-source.js';
 import { PtyDevice } from './pty-device.js';
-import { connectProbe, sourceIs, type WsProbe } from './ws-probe.js';
+import { allFinite, connectProbe, sourceIs, type WsProbe } from './ws-probe.js';
 
 const PROTO_NAMES = ['__proto__', 'constructor', 'toString', 'hasOwnProperty'] as const;
 const STORED_BIAS = [0.01, -0.02, 0.03];
@@ -29,13 +29,6 @@ afterEach(async () => {
   if (dir !== null) rmSync(dir, { recursive: true, force: true });
   dir = null;
 });
-
-function allFinite(v: unknown): boolean {
-  if (typeof v === 'number') return Number.isFinite(v);
-  if (Array.isArray(v)) return v.every(allFinite);
-  if (typeof v === 'object' && v !== null) return Object.values(v).every(allFinite);
-  return true;
-}
 
 /** The reply's error code, or 'ok'. */
 async function code(p: WsProbe, cmd: string, args?: object): Promise<string> {

@@ -18,7 +18,7 @@ import { encodeDeviceFrame } from '../../server/src/protocol/frame-encoder.js';
 import { FLAG_MAG_NEW } from '../../server/src/protocol/frames.js';
 import { benchInfo } from '../bench/device-frames.js';
 import { PtyDevice, sampleFrame } from './pty-device.js';
-import { connectProbe, sourceIs, type WsProbe } from './ws-probe.js';
+import { allFinite, connectProbe, sourceIs, type WsProbe } from './ws-probe.js';
 
 const SERIAL = 'SN-IMPLAUSIBLE';
 const STORED_BIAS = [0.002, -0.003, 0.001];
@@ -33,13 +33,6 @@ afterEach(async () => {
   if (dir !== null) rmSync(dir, { recursive: true, force: true });
   dir = null;
 });
-
-function allFinite(v: unknown): boolean {
-  if (typeof v === 'number') return Number.isFinite(v);
-  if (Array.isArray(v)) return v.every(allFinite);
-  if (typeof v === 'object' && v !== null) return Object.values(v).every(allFinite);
-  return true;
-}
 
 /** A device turning steadily about z at `dps`: constant gyro, level accelerometer, a magnetometer that turns with it (when `withMag`). */
 function rotatingFrames(from: number, to: number, dps: number, withMag: boolean): Buffer {

@@ -95,3 +95,11 @@ export async function connectProbe(wsUrl: string, origin: string): Promise<WsPro
 export function sourceIs(state: string): (m: Received['msg']) => boolean {
   return (m) => m.type === 'status' && (m.source as SourcePart).state === state;
 }
+
+/** True when every number anywhere in `v` (a parsed message, nested arrays and objects) is finite. */
+export function allFinite(v: unknown): boolean {
+  if (typeof v === 'number') return Number.isFinite(v);
+  if (Array.isArray(v)) return v.every(allFinite);
+  if (typeof v === 'object' && v !== null) return Object.values(v).every(allFinite);
+  return true;
+}

@@ -35,6 +35,32 @@ export interface DeviceCalibration {
   fitQuality?: CalibrationFitQuality;
 }
 
+/**
+ * `cal` with a magnetometer fit applied: hard-iron offset (µT) and soft-iron matrix, with its
+ * residual and field strength (µT) and MotionCal's figures (%) as fit quality; the rest kept.
+ * A new object; `cal` is not changed.
+ */
+export function withMagFit(
+  cal: Readonly<DeviceCalibration>,
+  fit: { offset: Readonly<Vec3>; softIron: readonly (readonly number[])[]; residualRms: number; fieldStrength: number },
+  q: { gapsPct: number; variancePct: number; wobblePct: number; fitErrorPct: number },
+): DeviceCalibration {
+  return {
+    ...cal,
+    magOffset: [fit.offset[0], fit.offset[1], fit.offset[2]],
+    magSoftIron: fit.softIron.map((r) => [...r]),
+    fitQuality: {
+      ...cal.fitQuality,
+      magResidualRms: fit.residualRms,
+      magFieldStrength: fit.fieldStrength,
+      magGapsPct: q.gapsPct,
+      magVariancePct: q.variancePct,
+      magWobblePct: q.wobblePct,
+      magFitErrorPct: q.fitErrorPct,
+    },
+  };
+}
+
 /** The calibration that changes nothing. */
 export const IDENTITY_CALIBRATION: Readonly<DeviceCalibration> = Object.freeze({
   gyroBias: [0, 0, 0],

@@ -9,7 +9,7 @@ import { ImuError } from '../errors.js';
 import { readDumpSamples } from '../protocol/dump-reader.js';
 import { assessMagPoints, describeFailures, type MagAssessment, type MagModel } from '../calibration/mag-fit-quality.js';
 import { CalibrationStore } from '../calibration/calibration-store.js';
-import { IDENTITY_CALIBRATION, type DeviceCalibration } from '../calibration/calibration.js';
+import { IDENTITY_CALIBRATION, withMagFit, type DeviceCalibration } from '../calibration/calibration.js';
 import type { CliIo } from './cli-io.js';
 import { fitDumpAccelerometer } from './accel-dump-calibration.js';
 import { checkInputFile } from './input-file-check.js';
@@ -97,20 +97,7 @@ export function registerCalibrateCommand(program: Command, io: CliIo): void {
         io.out('not stored: pass --serial SN to keep it for a device');
         return;
       }
-      storeFor(io, store!, o.serial, (base) => ({
-        ...base,
-        magOffset: [...fit.offset],
-        magSoftIron: fit.softIron.map((r) => [...r]),
-        fitQuality: {
-          ...base.fitQuality,
-          magResidualRms: fit.residualRms,
-          magFieldStrength: fit.fieldStrength,
-          magGapsPct: q.gapsPct,
-          magVariancePct: q.variancePct,
-          magWobblePct: q.wobblePct,
-          magFitErrorPct: q.fitErrorPct,
-        },
-      }));
+      storeFor(io, store!, o.serial, (base) => withMagFit(base, fit, q));
     });
   cal
     .command('accel')

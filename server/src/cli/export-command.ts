@@ -4,9 +4,8 @@ import type { Command } from 'commander';
 import { ImuError } from '../errors.js';
 import { DEFAULT_FILTER_NAME, listFilters } from '../fusion/filter-registry.js';
 import type { CliIo } from './cli-io.js';
-import { checkFilterName, dumpSummary, warnIgnoredFilter } from './fuse-command.js';
-import { checkInputFile } from './input-file-check.js';
-import { loadSeries, runFilter, runOffline, type SampleSeries } from './sample-series.js';
+import { dumpSummary, fuseInput, type FuseOptions } from './fuse-command.js';
+import type { SampleSeries } from './sample-series.js';
 
 /** The header line: one column per value, its unit in brackets (as x-IMU3's logger writes them). */
 export const EXPORT_HEADER = [
@@ -59,12 +58,8 @@ export function registerExportCommand(program: Command, io: CliIo): void {
     .option('--filter <name>', `filter of the orientation columns (${listFilters().map((f) => f.name).join(', ')})`, DEFAULT_FILTER_NAME)
     .option('--no-mag', 'orientation without the magnetometer (6D)')
     .option('--offline', 'orientation from the offline forward/backward smoother (VQF-based; --filter is not used)')
-    .action((input: string, o: { out: string; filter: string; mag: boolean; offline?: boolean }, cmd: Command) => {
-      checkFilterName(o.filter);
-      warnIgnoredFilter(cmd, o.offline === true, io);
-      const kind = checkInputFile(input, 'export', ['dump', 'trial-csv']) as 'dump' | 'trial-csv';
-      const { series, counters } = loadSeries(input, kind);
-      const quats = o.offline === true ? runOffline(series, o.mag) : runFilter(series, { filter: o.filter, useMag: o.mag }).quats;
+    .action((input: string, o: FuseOptions & { out: string }, cmd: Command) => {
+      const { series, counters, quats } = fuseInput('export', input, o, cmd, io);
       try {
         writeFileSync(o.out, exportCsv(series, quats));
       } catch (err) {

@@ -41,6 +41,30 @@ export function warnIgnoredFilter(cmd: Command, offline: boolean, io: CliIo): vo
   }
 }
 
+/** Options shared by `fuse` and `export`. */
+export interface FuseOptions {
+  filter: string;
+  mag: boolean;
+  offline?: boolean;
+}
+
+/** Checks the filter and the input (a dump or a trial) of `command`, loads it and runs the filter over it: one estimate per sample. */
+export function fuseInput(
+  command: string,
+  input: string,
+  o: FuseOptions,
+  cmd: Command,
+  io: CliIo,
+  clipPolicy?: ClipPolicy,
+): { series: SampleSeries; counters: SessionCounters | null; quats: Float64Array } {
+  checkFilterName(o.filter);
+  warnIgnoredFilter(cmd, o.offline === true, io);
+  const kind = checkInputFile(input, command, ['dump', 'trial-csv']) as 'dump' | 'trial-csv';
+  const { series, counters } = loadSeries(input, kind);
+  const quats = o.offline === true ? runOffline(series, o.mag) : runFilter(series, { filter: o.filter, useMag: o.mag, clipPolicy }).quats;
+  return { series, counters, quats };
+}
+
 /** Adds `fuse` to `program`. */
 export function registerFuseCommand(program: Command, io: CliIo): void {
   program
@@ -52,13 +76,9 @@ export function registerFuseCommand(program: Command, io: CliIo): void {
     .option('--no-mag', 'do not use the magnetometer (6D)')
     .option('--offline', 'offline forward/backward smoother (VQF-based; --filter is not used)')
     .option('--clip-policy <policy>', `what the filter gets for a sample at full scale (${CLIP_POLICIES.join(', ')}; docs/fusion.md)`, DEFAULT_CLIP_POLICY)
-    .action((input: string, o: { out: string; filter: string; mag: boolean; offline?: boolean; clipPolicy: string }, cmd: Command) => {
-      checkFilterName(o.filter);
-      warnIgnoredFilter(cmd, o.offline === true, io);
+    .action((input: string, o: FuseOptions & { out: string; clipPolicy: string }, cmd: Command) => {
       const clipPolicy: ClipPolicy = choiceOption('clip-policy', o.clipPolicy, CLIP_POLICIES);
-      const kind = checkInputFile(input, 'fuse', ['dump', 'trial-csv']) as 'dump' | 'trial-csv';
-      const { series, counters } = loadSeries(input, kind);
-      const quats = o.offline === true ? runOffline(series, o.mag) : runFilter(series, { filter: o.filter, useMag: o.mag, clipPolicy }).quats;
+      const { series, counters, quats } = fuseInput('fuse', input, o, cmd, io, clipPolicy);
       try {
         writeFileSync(o.out, estimatesCsv(series, quats));
       } catch (err) {

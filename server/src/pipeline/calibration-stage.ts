@@ -9,7 +9,7 @@
 import { ImuError, type ImuErrorCode } from '../errors.js';
 import type { Vec3 } from '../math/vec3.js';
 import { CLIP_GYR, type ImuSample } from '../sample.js';
-import { applyCalibration, IDENTITY_CALIBRATION, type DeviceCalibration } from '../calibration/calibration.js';
+import { applyCalibration, IDENTITY_CALIBRATION, withMagFit, type DeviceCalibration } from '../calibration/calibration.js';
 import type { CalibrationStore } from '../calibration/calibration-store.js';
 import { StartupGyroBias } from '../calibration/gyro-bias.js';
 import { MagCollection } from '../calibration/mag-collection.js';
@@ -108,17 +108,7 @@ export class CalibrationStage {
     const fit = a.fit;
     this.mag = null;
     this.before = { kind: 'mag', cal: cloneCal(this.cal) };
-    this.cal.magOffset = [...fit.offset];
-    this.cal.magSoftIron = fit.softIron.map((r) => [...r]);
-    this.cal.fitQuality = {
-      ...this.cal.fitQuality,
-      magResidualRms: fit.residualRms,
-      magFieldStrength: fit.fieldStrength,
-      magGapsPct: q.gapsPct,
-      magVariancePct: q.variancePct,
-      magWobblePct: q.wobblePct,
-      magFitErrorPct: q.fitErrorPct,
-    };
+    this.cal = withMagFit(this.cal, fit, q);
     this.cal.updated = new Date().toISOString();
     return {
       offset: [...fit.offset],
