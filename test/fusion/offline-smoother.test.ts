@@ -137,6 +137,23 @@ describe('smoothOffline', () => {
     expect(scoreTrial(old, tr, { sixD: false }).total_deg).toBeGreaterThan(online);
   });
 
+  it('is not worse than the online filter where the online filter gives in to a disturbed field: a magnet attached halfway', () => {
+    // 16~offset40-half: the online filter mutes the disturbed field for magMaxRejectionTime (60 s),
+    // then gives in to it in the rest at the end and turns 76° off there (unscored). Taken as a
+    // measurement of δ, that heading pulled the smoother's random walk up to 19° off within the
+    // scored motion (6.3° against 0.7° online on the product path).
+    const base = readTrial(join(__dirname, '../../data/broad/16_undisturbed_fast_translation_B.csv.gz'));
+    const tr = augmentTrial(base, SYNTHETIC_CASES.find((c) => c.name === 'offset40-half')!);
+    const series = trialSeries(tr, 'csv');
+    const online = evaluateTrial(tr, { filter: DEFAULT_FILTER_NAME, feed: 'csv', useMag: true }, series).score.total_deg;
+    const offline = evaluateTrial(tr, { filter: DEFAULT_FILTER_NAME, feed: 'csv', useMag: true, offline: true }, series).score.total_deg;
+    expect(offline).toBeLessThanOrEqual(online + 0.01);
+    const held = new Float64Array(series.mag);
+    for (let k = 3; k < held.length; k++) if (Number.isNaN(held[k])) held[k] = held[k - 3];
+    const old = smoothOffline({ t: series.t, gyr: series.gyr, acc: series.acc, mag: held, length: series.n }, { useMag: true, heading: { onlineUndisturbedOnly: 0 } });
+    expect(scoreTrial(old, tr, { sixD: false }).total_deg).toBeGreaterThan(online + 2);
+  });
+
   it('rejects too-short or inconsistent input with IMU_ERR_BAD_OPTION', () => {
     const z = new Float64Array(3);
     const code = (fn: () => void): unknown => { try { fn(); } catch (e) { return e instanceof ImuError ? e.code : e; } return 'no error'; };

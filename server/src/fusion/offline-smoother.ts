@@ -21,7 +21,9 @@
  * otherwise be bridged by the random walk alone, which knows nothing the online filter did not.
  * The online heading is evidence only where the online filter's field reference is verified (it
  * matched the field during rotation): before that its heading is the heading of whatever field it
- * met first, a magnet's included, and the smoother would carry that error into the motion.
+ * met first, a magnet's included, and the smoother would carry that error into the motion. Nor is
+ * it evidence where the online filter gives in to a field it judges disturbed (VQF's rule after
+ * `magMaxRejectionTime` of muting): its heading then follows the disturbance.
  */
 import { wrapAngle } from '../math/angle.js';
 import { VqfFilter, type VqfParams, type VqfState } from './vqf-filter.js';
@@ -73,6 +75,11 @@ interface OfflineHeadingParams {
    * (default 1; 0: everywhere the field is dropped).
    */
   onlineVerifiedOnly: number;
+  /**
+   * 1: not where the online filter corrects its heading from a field it judges disturbed (after
+   * `magMaxRejectionTime` of muting it gives in to that field) (default 1; 0: also there).
+   */
+  onlineUndisturbedOnly: number;
 }
 
 const DEFAULT_OFFLINE_HEADING_PARAMS: Readonly<OfflineHeadingParams> = Object.freeze({
@@ -86,6 +93,7 @@ const DEFAULT_OFFLINE_HEADING_PARAMS: Readonly<OfflineHeadingParams> = Object.fr
   newMagSamplesOnly: 1,
   onlineHeadingNoise: 0.5,
   onlineVerifiedOnly: 1,
+  onlineUndisturbedOnly: 1,
 });
 
 /** Options of {@link smoothOffline}. */
@@ -144,6 +152,8 @@ interface OnlineReference {
   offset: Float64Array;
   /** 1 where the online filter's field reference was verified at sample i. */
   verified: Uint8Array;
+  /** 1 where the online filter corrected its heading from a field it judged disturbed at sample i. */
+  fromDisturbed: Uint8Array;
 }
 
 /** Runs the online 9D VQF forward over `input` (each magnetometer value once, as it arrived) against the smoothed 6D `q`. */
@@ -153,6 +163,7 @@ function onlineReference(q: Float64Array, input: SmoothInput, held: Uint8Array, 
   const delta = new Float64Array(n);
   const offset = new Float64Array(3 * n);
   const verified = new Uint8Array(n);
+  const fromDisturbed = new Uint8Array(n);
   const g: Vec3 = [0, 0, 0], a: Vec3 = [0, 0, 0], m: Vec3 = [0, 0, 0], o: Vec3 = [0, 0, 0];
   const qo: Quat = [1, 0, 0, 0];
   for (let i = 0; i < n; i++) {
@@ -163,6 +174,7 @@ function onlineReference(q: Float64Array, input: SmoothInput, held: Uint8Array, 
     const newMag = Number.isFinite(m[0]) && !held[i];
     filter.update(g, a, newMag ? m : null, i > 0 ? t[i] - t[i - 1] : t[1] - t[0]);
     verified[i] = filter.magReferenceVerified ? 1 : 0;
+    fromDisturbed[i] = filter.magCorrectingFromDisturbed ? 1 : 0;
     filter.getQuat(qo);
     filter.getHardIronOffset(o);
     offset[k] = o[0];
@@ -174,7 +186,7 @@ function onlineReference(q: Float64Array, input: SmoothInput, held: Uint8Array, 
     const ez = -qo[0] * z - qo[1] * y + qo[2] * x + qo[3] * w;
     delta[i] = 2 * Math.atan2(ez, ew);
   }
-  return { delta, offset, verified };
+  return { delta, offset, verified, fromDisturbed };
 }
 
 /**
@@ -215,13 +227,14 @@ function applyHeadingOffset(q: Float64Array, input: SmoothInput, p: OfflineHeadi
 
   // Measurement variance per sample: r_i = headingNoise² + (headingRateNoise·|ω_i|)² for the
   // field; onlineHeadingNoise² for the online filter's heading, taken wherever the field is not
-  // (and the online filter's reference is verified, with onlineVerifiedOnly).
+  // (and the online filter's reference is verified, with onlineVerifiedOnly, and it does not
+  // follow a field it judges disturbed, with onlineUndisturbedOnly).
   const r = new Float64Array(n);
   const r0 = p.headingNoise * p.headingNoise;
   const rOnline = p.onlineHeadingNoise * p.onlineHeadingNoise;
   for (let i = 0; i < n; i++) {
     if (!ok[i]) {
-      if (rOnline > 0 && (online.verified[i] || !p.onlineVerifiedOnly)) {
+      if (rOnline > 0 && (online.verified[i] || !p.onlineVerifiedOnly) && !(online.fromDisturbed[i] && p.onlineUndisturbedOnly)) {
         z[i] = online.delta[i];
         r[i] = rOnline;
         ok[i] = 1;

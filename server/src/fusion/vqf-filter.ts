@@ -543,6 +543,14 @@ export class VqfFilter extends FilterBase<VqfParams> implements OrientationFilte
     return this.magDetector.verified;
   }
 
+  /**
+   * Whether the heading is being corrected from a field the detector judges disturbed (after
+   * `magMaxRejectionTime` of muting, or at a graded gain above 0): the heading then follows that field.
+   */
+  get magCorrectingFromDisturbed(): boolean {
+    return this.magDetector.disturbed && this.magDetector.gain > 0;
+  }
+
   /** The hard-iron offset removed from the field now, µT, sensor frame (0 while none is accepted). */
   getHardIronOffset(out: Vec3 = [0, 0, 0]): Vec3 {
     out[0] = this.hardIronApplied[0];
