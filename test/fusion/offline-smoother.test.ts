@@ -154,6 +154,22 @@ describe('smoothOffline', () => {
     expect(scoreTrial(old, tr, { sixD: false }).total_deg).toBeGreaterThan(online + 2);
   });
 
+  it('does not take a magnet field at rest for the earth field: a room dipole 10 cm from the path, fast rotation', () => {
+    // 07~dipole10cm: the head rests near the dipole at both ends, so the rest field is the
+    // recording's median and passed the median test 46° off, anchoring δ at both ends (35.5°
+    // against 22.8° online). The field in motion disagrees with it (45 µT against 41 µT).
+    const base = readTrial(join(__dirname, '../../data/broad/07_undisturbed_fast_rotation_B.csv.gz'));
+    const tr = augmentTrial(base, SYNTHETIC_CASES.find((c) => c.name === 'dipole10cm')!);
+    const series = trialSeries(tr, 'csv');
+    const online = evaluateTrial(tr, { filter: DEFAULT_FILTER_NAME, feed: 'csv', useMag: true }, series).score.total_deg;
+    const offline = evaluateTrial(tr, { filter: DEFAULT_FILTER_NAME, feed: 'csv', useMag: true, offline: true }, series).score.total_deg;
+    expect(offline).toBeLessThan(online);
+    const held = new Float64Array(series.mag);
+    for (let k = 3; k < held.length; k++) if (Number.isNaN(held[k])) held[k] = held[k - 3];
+    const old = smoothOffline({ t: series.t, gyr: series.gyr, acc: series.acc, mag: held, length: series.n }, { useMag: true, heading: { motionReferenceRate: 0 } });
+    expect(scoreTrial(old, tr, { sixD: false }).total_deg).toBeGreaterThan(online + 5);
+  });
+
   it('rejects too-short or inconsistent input with IMU_ERR_BAD_OPTION', () => {
     const z = new Float64Array(3);
     const code = (fn: () => void): unknown => { try { fn(); } catch (e) { return e instanceof ImuError ? e.code : e; } return 'no error'; };

@@ -59,6 +59,13 @@ interface OfflineHeadingParams {
   fieldNormTol: number;
   /** Field dip tolerance around the recording's median, rad (default 4°). */
   fieldDipTol: number;
+  /**
+   * Rotation rate above which a sample shows whether the field is homogeneous, rad/s (default 0.35,
+   * VQF's `magNewMinGyr` of 20°/s; 0: not used). Where the median field of such samples disagrees
+   * with the whole recording's by more than the tolerances, it is the reference of the median test
+   * (docs/fusion.md, offline smoother).
+   */
+  motionReferenceRate: number;
   /** Margin dropped on both sides of a disturbed stretch, s (default 1). */
   disturbanceMargin: number;
   /** 1: a magnetometer value repeated on following rows (held) is used once (default 1; 0: every row). */
@@ -89,6 +96,7 @@ const DEFAULT_OFFLINE_HEADING_PARAMS: Readonly<OfflineHeadingParams> = Object.fr
   fieldWindow: 0.5,
   fieldNormTol: 0.05,
   fieldDipTol: (4 * Math.PI) / 180,
+  motionReferenceRate: 0.35,
   disturbanceMargin: 1,
   newMagSamplesOnly: 1,
   onlineHeadingNoise: 0.5,
@@ -217,7 +225,7 @@ function applyHeadingOffset(q: Float64Array, input: SmoothInput, p: OfflineHeadi
   const rate = (n - 1) / (t[n - 1] - t[0]);
   centredMean(norm, Math.round((p.fieldWindow * rate) / 2));
   centredMean(dip, Math.round((p.fieldWindow * rate) / 2));
-  const refNorm = median(norm), refDip = median(dip);
+  const [refNorm, refDip] = fieldReference(norm, dip, gyr, p);
   const ok = new Uint8Array(n);
   for (let i = 0; i < n; i++) {
     const good = Math.abs(norm[i] - refNorm) <= p.fieldNormTol * refNorm && Math.abs(dip[i] - refDip) <= p.fieldDipTol && Number.isFinite(z[i]);
@@ -284,6 +292,36 @@ function smoothHeading(z: Float64Array, ok: Uint8Array, r: Float64Array, t: Floa
     const c = pf[i] === Infinity ? 0 : pf[i] / (pf[i] + qd * (t[i + 1] - t[i]));
     xs[i] = wrapAngle(xf[i] + c * wrapAngle(xs[i + 1] - xf[i]));
   }
+}
+
+/** Fewest samples, as a share of the recording, that rotate fast enough to give a reference of their own. */
+const MIN_MOTION_SHARE = 0.1;
+
+/**
+ * The field's reference norm (µT) and dip (rad) for the median test: the recording's medians, or
+ * those of the samples rotating faster than `motionReferenceRate` where the two disagree by more
+ * than the tolerances. At rest any field is steady, a magnet's as well as the earth's; a field
+ * that stays the same while the sensor turns is homogeneous. When the head rests near a magnet for
+ * long, the rest field is the recording's median, and only the field in motion shows it is not
+ * the earth's.
+ */
+function fieldReference(norm: Float64Array, dip: Float64Array, gyr: Float64Array, p: OfflineHeadingParams): [number, number] {
+  const n = norm.length;
+  const refNorm = median(norm), refDip = median(dip);
+  if (!(p.motionReferenceRate > 0)) return [refNorm, refDip];
+  const th2 = p.motionReferenceRate * p.motionReferenceRate;
+  const mn: number[] = [], md: number[] = [];
+  for (let i = 0; i < n; i++) {
+    const k = 3 * i;
+    if (gyr[k] * gyr[k] + gyr[k + 1] * gyr[k + 1] + gyr[k + 2] * gyr[k + 2] > th2) {
+      mn.push(norm[i]);
+      md.push(dip[i]);
+    }
+  }
+  if (mn.length < MIN_MOTION_SHARE * n) return [refNorm, refDip];
+  const moveNorm = median(Float64Array.from(mn)), moveDip = median(Float64Array.from(md));
+  const disagree = Math.abs(moveNorm - refNorm) > p.fieldNormTol * moveNorm || Math.abs(moveDip - refDip) > p.fieldDipTol;
+  return disagree ? [moveNorm, moveDip] : [refNorm, refDip];
 }
 
 /** 1 on each row whose magnetometer value repeats the row before's (held, not a new sample). */
