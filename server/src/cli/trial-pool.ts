@@ -1,13 +1,11 @@
 /**
- * `eval` on several cores: trials are independent, so each goes to the next free worker thread
- * (one per core by default), the largest file first so that no core is left with a long trial at
- * the end, and the results come back in the order of the paths. This thread reads the trials
- * (gunzip and parse) while the workers start and score, and moves each trial's arrays to its
- * worker (transferred, not copied): the parser warms up in one thread instead of in every worker,
- * and the first trial is read while the workers are still loading. Worker threads need the
- * compiled worker (dist/cli/trial-worker.js); run from the TypeScript sources (tests, tsx), there
- * is none and the trials are scored in this thread, with the same results. This thread loads the
- * scoring code only then.
+ * `eval` on several cores: trials are independent, so each worker thread (one per core by
+ * default) takes the next trial from one shared counter until none is left, the largest file
+ * first so that no core is left with a long trial at the end, and reads it itself (gunzip and
+ * parse run in parallel, not in this thread before the scoring can start); the results come back
+ * in the order of the paths. Worker threads need the compiled worker (dist/cli/trial-worker.js);
+ * run from the TypeScript sources (tests, tsx), there is none and the trials are scored in this
+ * thread, with the same results. This thread loads the scoring code only then.
  */
 import { existsSync, statSync } from 'node:fs';
 import { availableParallelism } from 'node:os';
@@ -15,21 +13,23 @@ import { fileURLToPath } from 'node:url';
 import { Worker } from 'node:worker_threads';
 import { ImuError, type ImuErrorCode } from '../errors.js';
 import { meanScore, type ErrorScore } from '../dataset/broad-metric.js';
-import { readTrial, type Trial } from '../dataset/trial-reader.js';
 import type { EvalOptions, TrialResult } from './trial-evaluation.js';
 
-/** A trial sent to a worker, already read. */
-export interface TrialJob {
-  index: number;
-  trial: Trial;
+/** What each worker is started with. */
+export interface TrialWorkerData {
+  options: EvalOptions;
+  /** The trial files, in the order given. */
+  paths: string[];
+  /** Indices into `paths` in the order the trials are taken. */
+  order: number[];
+  /** One Int32 over shared memory: the next position in `order` to take (Atomics.add). */
+  next: SharedArrayBuffer;
 }
 
-/** A worker's answer for one {@link TrialJob}. */
+/** A worker's answer for one trial (`index` into the paths). */
 export type TrialJobReply = { index: number; result: TrialResult } | { index: number; error: { message: string; code?: string; details?: unknown } };
 
 const WORKER_URL = new URL('./trial-worker.js', import.meta.url);
-/** Trials queued per worker. */
-const JOBS_AHEAD = 2;
 
 /** Worker threads `evaluateTrialsParallel` would use for `trials` trials with `jobs` asked (0: one per core); 1 means in this thread. */
 function workerCount(trials: number, jobs = 0): number {
@@ -54,27 +54,14 @@ export async function evaluateTrialsParallel(paths: string[], o: EvalOptions, jo
   const n = workerCount(paths.length, jobs);
   if (n <= 1) return (await import('./trial-evaluation.js')).evaluateTrials(paths, o, onProgress);
   const results: TrialResult[] = new Array(paths.length);
-  const order = largestFirst(paths);
-  let next = 0;
+  const data: TrialWorkerData = { options: o, paths, order: largestFirst(paths), next: new SharedArrayBuffer(4) };
   let done = 0;
+  let exited = 0;
   const workers: Worker[] = [];
   try {
     await new Promise<void>((resolve, reject) => {
-      const feed = (w: Worker): void => {
-        if (next >= order.length) return;
-        const index = order[next++];
-        let trial: Trial;
-        try {
-          trial = readTrial(paths[index]);
-        } catch (err) {
-          reject(err);
-          return;
-        }
-        const job: TrialJob = { index, trial };
-        w.postMessage(job, [trial.t, trial.gyr, trial.acc, trial.mag, trial.quat, trial.movement].map((a) => a.buffer as ArrayBuffer));
-      };
       for (let i = 0; i < n; i++) {
-        const w = new Worker(WORKER_URL, { workerData: o });
+        const w = new Worker(WORKER_URL, { workerData: data });
         workers.push(w);
         w.on('message', (r: TrialJobReply) => {
           if ('error' in r) {
@@ -85,15 +72,14 @@ export async function evaluateTrialsParallel(paths: string[], o: EvalOptions, jo
           results[r.index] = r.result;
           onProgress?.(++done);
           if (done === paths.length) resolve();
-          else feed(w);
         });
         w.on('error', reject);
+        // A worker ends when no trial is left for it (its messages are delivered before 'exit').
         w.on('exit', (code) => {
-          if (done < paths.length) reject(new Error(`eval worker exited (code ${code}) before the trials were scored`));
+          exited++;
+          if (code !== 0 || (exited === n && done < paths.length)) reject(new Error(`eval worker exited (code ${code}) before the trials were scored`));
         });
       }
-      // Two trials queued per worker, so none waits for this thread while it reads the next one.
-      for (let round = 0; round < JOBS_AHEAD; round++) for (const w of workers) feed(w);
     });
   } finally {
     await Promise.all(workers.map((w) => w.terminate()));

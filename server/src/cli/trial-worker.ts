@@ -1,22 +1,26 @@
 /**
- * Worker thread of {@link evaluateTrialsParallel}: scores the trials it is sent, one message per
- * trial (`{ index, trial }` in, read by the pool; `{ index, result }` or `{ index, error }` out),
- * with the options it was started with. Runs only as a worker (from dist/; see trial-pool.ts).
+ * Worker thread of {@link evaluateTrialsParallel}: takes trials from the shared counter of its
+ * {@link TrialWorkerData} until none is left, reads and scores each, and posts one message per
+ * trial (`{ index, result }` or `{ index, error }`), then ends. Runs only as a worker (from dist/;
+ * see trial-pool.ts).
  */
 import { parentPort, workerData } from 'node:worker_threads';
-import { evaluateTrial, type EvalOptions } from './trial-evaluation.js';
-import type { TrialJob, TrialJobReply } from './trial-pool.js';
+import { readTrial } from '../dataset/trial-reader.js';
+import { evaluateTrial } from './trial-evaluation.js';
+import type { TrialJobReply, TrialWorkerData } from './trial-pool.js';
 
-const options = workerData as EvalOptions;
 const port = parentPort;
 if (port === null) throw new Error('trial-worker.js runs only as a worker thread');
-port.on('message', (job: TrialJob) => {
+const data = workerData as TrialWorkerData;
+const next = new Int32Array(data.next);
+for (let k = Atomics.add(next, 0, 1); k < data.order.length; k = Atomics.add(next, 0, 1)) {
+  const index = data.order[k];
   let reply: TrialJobReply;
   try {
-    reply = { index: job.index, result: evaluateTrial(job.trial, options) };
+    reply = { index, result: evaluateTrial(readTrial(data.paths[index]), data.options) };
   } catch (err) {
     const e = err as Error & { code?: string; details?: unknown };
-    reply = { index: job.index, error: { message: e.message, code: e.code, details: e.details } };
+    reply = { index, error: { message: e.message, code: e.code, details: e.details } };
   }
   port.postMessage(reply);
-});
+}
