@@ -84,7 +84,7 @@ export function registerEvalCommand(program: Command, io: CliIo): void {
     .option('--baseline <file>', 'print each trial beside these scores (JSON {"9d": {trial: {total, heading, inclination}}, "6d": ...}, degrees) and flag the trials scored worse')
     .option('--offline', 'score the offline forward/backward smoother (VQF-based) instead of --filter')
     .option('--json', 'print JSON instead of a table')
-    .option('--jobs <n>', 'score trials on this many worker threads (default: one per core; 1 scores them in the main thread)')
+    .option('--jobs <n>', 'score trials on this many threads, the main one and workers (default: one per core; 1 scores them in the main thread alone)')
     .option('--clip-policy <policy>', `what the filter gets for a sample at full scale (${CLIP_POLICIES.join(', ')}; docs/fusion.md)`, DEFAULT_CLIP_POLICY);
   addRangeOptions(command).action(
     async (paths: string[], o: { filter: string; mag: boolean; predict?: string; csv?: boolean; baseline?: string; offline?: boolean; json?: boolean; jobs?: string; clipPolicy: string; accelFs: string; gyroFs: string }, cmd: Command) => {

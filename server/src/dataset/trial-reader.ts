@@ -151,7 +151,9 @@ export function parseTrial(input: string | Uint8Array, name: string, file: strin
   }
   const n = out.k;
   if (n < 2) throw bad(file, headerLine + 1, 'a trial needs at least two samples');
-  const fit = <T extends Float64Array | Uint8Array>(a: T, w: number): T => (n < out.t.length ? (a.slice(0, w * n) as T) : a);
+  // Views when the room left is small (the size guess overshoots by a few %), saving a copy of every array; a copy when it is not.
+  const copy = n < out.t.length * 0.8;
+  const fit = <T extends Float64Array | Uint8Array>(a: T, w: number): T => (n === out.t.length ? a : copy ? (a.slice(0, w * n) as T) : (a.subarray(0, w * n) as T));
   const t = fit(out.t, 1);
   if (!(rateHz > 0)) rateHz = (n - 1) / (t[n - 1] - t[0]);
   return { name, description, rateHz, length: n, t, gyr: fit(out.gyr, 3), acc: fit(out.acc, 3), mag: fit(out.mag, 3), quat: fit(out.quat, 4), movement: fit(out.movement, 1) };
