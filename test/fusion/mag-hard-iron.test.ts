@@ -17,9 +17,14 @@ function feed(e: MagHardIronEstimator, seconds: number, b: Vec3, field: (t: numb
     const t = i * dt;
     q = quatIntegrateGyro(q, gyr(t), dt);
     quatRotateInverse(q, field(t), m);
-    e.input.set([dt, q[0], q[1], q[2], q[3], m[0] + b[0], m[1] + b[1], m[2] + b[2]]);
+    setInput(e, [dt, q[0], q[1], q[2], q[3], m[0] + b[0], m[1] + b[1], m[2] + b[2]]);
     e.update();
   }
+}
+
+/** Writes one reading into the estimator's input slots. */
+function setInput(e: MagHardIronEstimator, v: number[]): void {
+  for (let i = 0; i < v.length; i++) e.input[i] = v[i];
 }
 
 describe('MagHardIronEstimator', () => {
@@ -35,7 +40,7 @@ describe('MagHardIronEstimator', () => {
   it('accepts nothing before minTime or without rotation, and no offset where there is none', () => {
     const e = new MagHardIronEstimator(CFG);
     for (let i = 0; i < 1000; i++) {
-      e.input.set([dt, 1, 0, 0, 0, 5, 20, -40]);
+      setInput(e, [dt, 1, 0, 0, 0, 5, 20, -40]);
       e.update();
     } // 10 s at rest: an offset cannot be told from the field
     expect(Math.hypot(e.offset[0], e.offset[1], e.offset[2])).toBeLessThan(0.5);

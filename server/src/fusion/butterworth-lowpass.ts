@@ -4,6 +4,7 @@
  * state at that mean, so the output is right from the first sample instead of ringing up from 0.
  */
 import { ImuError } from '../errors.js';
+import { doubleZeros } from './double-elements.js';
 
 /** JSON state of a {@link ButterworthLowpass}. */
 export interface ButterworthLowpassState {
@@ -28,8 +29,8 @@ export class ButterworthLowpass {
   private b2 = 0;
   private a1 = 0;
   private a2 = 0;
-  private readonly z: Float64Array = new Float64Array(0);
-  private readonly sum: Float64Array = new Float64Array(0);
+  private readonly z: number[];
+  private readonly sum: number[];
   private count = 0;
   private elapsed = 0;
   private running = false;
@@ -38,8 +39,8 @@ export class ButterworthLowpass {
   constructor(channels: number, tau: number, dt: number) {
     this.channels = channels;
     this.tau = tau;
-    this.z = new Float64Array(2 * channels);
-    this.sum = new Float64Array(channels);
+    this.z = doubleZeros(2 * channels);
+    this.sum = doubleZeros(channels);
     this.configure(tau, dt);
   }
 
@@ -72,7 +73,7 @@ export class ButterworthLowpass {
 
   /** Filters one sample `x` (length ≥ channels) into `out`; non-allocating. */
   step(x: ArrayLike<number>, out: { [i: number]: number }): void {
-    if (!this.running) {
+    if (this.running === false) {
       this.startStep(x, out);
       return;
     }
@@ -93,8 +94,8 @@ export class ButterworthLowpass {
    * times per sample, where the loop's counters and checks cost as much as the filtering.
    */
   step2(x: ArrayLike<number>, out: { [i: number]: number }): void {
-    if (this.channels !== 2) throw new ImuError('IMU_ERR_BAD_OPTION', `step2 on a ${this.channels}-channel low-pass`);
-    if (!this.running) {
+    if (this.channels !== 2) throw wrongChannels(2, this.channels);
+    if (this.running === false) {
       this.startStep(x, out);
       return;
     }
@@ -113,8 +114,8 @@ export class ButterworthLowpass {
 
   /** {@link step} of a 3-channel filter, unrolled (see {@link step2}). */
   step3(x: ArrayLike<number>, out: { [i: number]: number }): void {
-    if (this.channels !== 3) throw new ImuError('IMU_ERR_BAD_OPTION', `step3 on a ${this.channels}-channel low-pass`);
-    if (!this.running) {
+    if (this.channels !== 3) throw wrongChannels(3, this.channels);
+    if (this.running === false) {
       this.startStep(x, out);
       return;
     }
@@ -137,8 +138,8 @@ export class ButterworthLowpass {
 
   /** {@link step} of a 9-channel filter (a 3×3 matrix), unrolled (see {@link step2}). */
   step9(x: ArrayLike<number>, out: { [i: number]: number }): void {
-    if (this.channels !== 9) throw new ImuError('IMU_ERR_BAD_OPTION', `step9 on a ${this.channels}-channel low-pass`);
-    if (!this.running) {
+    if (this.channels !== 9) throw wrongChannels(9, this.channels);
+    if (this.running === false) {
       this.startStep(x, out);
       return;
     }
@@ -229,11 +230,16 @@ export class ButterworthLowpass {
     if (!s || !Array.isArray(s.z) || s.z.length !== 2 * this.channels || !Array.isArray(s.sum) || s.sum.length !== this.channels) {
       throw new ImuError('IMU_ERR_BAD_OPTION', `option 'state': low-pass state needs ${2 * this.channels} z and ${this.channels} sum values`, { option: 'state' });
     }
-    this.z.set(s.z);
-    this.sum.set(s.sum);
+    for (let i = 0; i < this.z.length; i++) this.z[i] = Number(s.z[i]);
+    for (let i = 0; i < this.sum.length; i++) this.sum[i] = Number(s.sum[i]);
     this.count = Number(s.count);
     this.elapsed = Number(s.elapsed);
     this.running = Boolean(s.running);
     if (!(this.tau > 0)) this.reset();
   }
+}
+
+/** The error of a step2/3/9 call on a filter of another channel count (out of line: it keeps the steps small enough for V8 to inline). */
+function wrongChannels(step: number, channels: number): ImuError {
+  return new ImuError('IMU_ERR_BAD_OPTION', `step${step} on a ${channels}-channel low-pass`);
 }

@@ -12,3 +12,15 @@ export function doubleArray<T extends number[]>(...values: T): T {
   for (let i = 0; i < values.length; i++) a[i] = values[i];
   return a;
 }
+
+/**
+ * A plain array of `n` zeros with double elements: per-sample state slots. Not a Float64Array: once
+ * any ArrayBuffer in the process has been detached (tsx's loader does, as can a transferred
+ * buffer), V8 checks every typed-array access for a detached buffer, a load and a branch each.
+ */
+export function doubleZeros(n: number): number[] {
+  const a: number[] = [];
+  for (let i = 0; i < n; i++) a.push(0.5);
+  a.fill(0);
+  return a;
+}

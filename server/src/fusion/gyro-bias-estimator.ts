@@ -9,7 +9,7 @@ import type { Quat } from '../math/quat.js';
 import type { Vec3 } from '../math/vec3.js';
 import { ButterworthLowpass, type ButterworthLowpassState } from './butterworth-lowpass.js';
 import { ImuError } from '../errors.js';
-import { doubleArray } from './double-elements.js';
+import { doubleArray, doubleZeros } from './double-elements.js';
 
 /** Settings in SI units. */
 export interface GyroBiasConfig {
@@ -47,7 +47,7 @@ const P_SCALE = (180 / Math.PI) * 100;
 export class GyroBiasEstimator {
   /** Current bias estimate, rad/s, sensor frame. */
   readonly bias: Vec3 = doubleArray(0, 0, 0);
-  private readonly p = new Float64Array(9);
+  private readonly p = doubleZeros(9);
   private readonly rFilter: ButterworthLowpass;
   private readonly biasFilter: ButterworthLowpass;
   private p0 = 0;
@@ -107,7 +107,7 @@ export class GyroBiasEstimator {
    * `gyrLp` (rad/s) from the rest detector.
    */
   update(q6: Readonly<Quat>, accEarth: Readonly<Vec3>, rest: boolean, gyrLp: Readonly<Vec3>): void {
-    if (!this.motion && !this.atRest) return;
+    if (this.motion === false && this.atRest === false) return;
     const b = this.bias;
     const r = this.r;
     quatToMatrix(q6, r);
@@ -126,12 +126,12 @@ export class GyroBiasEstimator {
     let h0 = 1, h1 = 0, h2 = 0, h3 = 0, h4 = 1, h5 = 0, h6 = 0, h7 = 0, h8 = 1;
     let e0: number, e1: number, e2: number, w0: number, w1: number, w2: number;
     const b0 = b[0], b1 = b[1], b2 = b[2];
-    if (rest && this.atRest) {
+    if (rest === true && this.atRest === true) {
       e0 = gyrLp[0] - b0;
       e1 = gyrLp[1] - b1;
       e2 = gyrLp[2] - b2;
       w0 = w1 = w2 = this.wRest;
-    } else if (this.motion) {
+    } else if (this.motion === true) {
       h0 = r[0]; h1 = r[1]; h2 = r[2]; h3 = r[3]; h4 = r[4]; h5 = r[5]; h6 = r[6]; h7 = r[7]; h8 = r[8];
       const inv = this.invDt;
       e0 = -accEarth[1] * inv + this.rb[0] - (h0 * b0 + h1 * b1 + h2 * b2);
@@ -214,7 +214,7 @@ export class GyroBiasEstimator {
     this.rFilter.setState(s.rFilter);
     this.biasFilter.setState(s.biasFilter);
     for (let i = 0; i < 3; i++) this.bias[i] = Number(s.bias[i]);
-    this.p.set(s.p);
+    for (let i = 0; i < 9; i++) this.p[i] = Number(s.p[i]);
   }
 }
 

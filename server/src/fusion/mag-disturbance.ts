@@ -8,6 +8,7 @@ import type { Vec3 } from '../math/vec3.js';
 import { ButterworthLowpass, type ButterworthLowpassState } from './butterworth-lowpass.js';
 import { ImuError } from '../errors.js';
 import { gainFromTau } from './first-order-gain.js';
+import { doubleZeros } from './double-elements.js';
 
 /** Settings in SI units (angles rad). */
 export interface MagDisturbanceConfig {
@@ -81,7 +82,7 @@ export interface MagDisturbanceState {
   filter: ButterworthLowpassState;
 }
 
-// Indices into MagDisturbanceDetector.x: the state and the settings, doubles in one Float64Array.
+// Indices into MagDisturbanceDetector.x: the state and the settings, doubles in one plain array (doubleZeros).
 // As object fields, a number's representation follows the values given (a Smi 0 first, a double
 // later, a copied settings object per configure): each change gives the object a new map, which
 // deoptimises the per-sample code; the rarely called parts then run unoptimised for thousands of
@@ -99,7 +100,7 @@ export class MagDisturbanceDetector {
   private readonly filter: ButterworthLowpass;
   // norm and dip, the input and output of the low-pass (a plain array like its other inputs)
   private readonly normDip: number[] = [0.5, 0.5];
-  private readonly x = new Float64Array(SLOTS);
+  private readonly x = doubleZeros(SLOTS);
   private muteFromStart = true;
   private firstFieldWithoutRotation = true;
   private graded = true;
@@ -208,7 +209,7 @@ export class MagDisturbanceDetector {
       if (gyrRate >= minGyr || (this.firstFieldWithoutRotation && refNorm === 0)) x[CAND_T] += dt;
       x[CAND_NORM] = candNorm + kRef * (n - candNorm);
       x[CAND_DIP] += kRef * (d - x[CAND_DIP]);
-      if (disturbed && (x[CAND_T] >= x[NEW_TIME] || (refNorm === 0 && x[CAND_T] >= x[NEW_FIRST_TIME]))) {
+      if (disturbed === true && (x[CAND_T] >= x[NEW_TIME] || (refNorm === 0 && x[CAND_T] >= x[NEW_FIRST_TIME]))) {
         // A new field accepted after newTime of rotation is verified; the first field (maybe learnt
         // at rest) has to match while rotating first.
         x[VERIFY_T] = refNorm === 0 ? 0 : x[NEW_FIRST_TIME];
@@ -226,7 +227,7 @@ export class MagDisturbanceDetector {
     this.disturbed = disturbed;
 
     let binary: number;
-    if (disturbed) {
+    if (disturbed === true) {
       if (x[REJECT_T] <= x[MAX_REJECTION_T]) {
         x[REJECT_T] += dt;
         binary = 0;
@@ -238,7 +239,7 @@ export class MagDisturbanceDetector {
       x[REJECT_T] = r > 0 ? r : 0;
       binary = 1;
     }
-    if (this.graded) this.gradedTrust();
+    if (this.graded === true) this.gradedTrust();
     else x[TRUST] = binary;
   }
 
@@ -264,7 +265,7 @@ export class MagDisturbanceDetector {
     }
     // Duration: a disturbance outlasting maxRejectionTime is used at 1/rejectionFactor, as in VQF.
     const floor = x[REJECTION_GAIN];
-    if (this.disturbed && x[REJECT_T] > x[MAX_REJECTION_T] && w < floor) w = floor;
+    if (this.disturbed === true && x[REJECT_T] > x[MAX_REJECTION_T] && w < floor) w = floor;
     // Agreement with the gyro: in the gyro-propagated frame a homogeneous field keeps its heading;
     // one that swings with the sensor's rotation does not.
     if (x[HEAD_VAR] < 0) {

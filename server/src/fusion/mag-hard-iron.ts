@@ -11,6 +11,7 @@
  * a hard iron.
  */
 import { ImuError } from '../errors.js';
+import { doubleZeros } from './double-elements.js';
 
 /** Settings. */
 export interface MagHardIronConfig {
@@ -56,7 +57,7 @@ const SOLVE_EVERY = 8;
 /** Time constant of the newest readings' residual, s. */
 const RECENT_TAU = 1;
 
-// Indices into MagHardIronEstimator.k: settings and scalar state, doubles in one Float64Array. As object
+// Indices into MagHardIronEstimator.k: settings and scalar state, doubles in one plain array (doubleZeros). As object
 // fields their representation follows the values given (a Smi 0 first, a double later, a copied
 // settings object per configure), and each change of the object's map deoptimises update and solve;
 // solve runs every SOLVE_EVERY readings, so it then stays unoptimised for thousands of samples, and
@@ -67,15 +68,15 @@ const INV_TAU = 0, RIDGE = 1, MAX_RESIDUAL = 2, MAX_RESIDUAL_RATIO = 3, MIN_TIME
 const RECENT_RES = 7, BAD_T = 8, ACCEPTED = 9, ACCEPT_COUNT = 10, MIN_SPREAD_KNOWN = 11, HEADING_KNOWN = 12, SLOTS = 13;
 
 export class MagHardIronEstimator {
-  private readonly k = new Float64Array(SLOTS);
+  private readonly k = doubleZeros(SLOTS);
   // n, S_R (row-major 9), S_y (3), S_m (3), S_mm
-  private readonly s = new Float64Array(17);
+  private readonly s = doubleZeros(17);
   // b (3), h (3), residual ratio, fitted time
-  private readonly fit = new Float64Array(8);
+  private readonly fit = doubleZeros(8);
   /** Accepted hard iron, µT, sensor frame (subtract from the magnetometer). */
-  readonly offset = new Float64Array(3);
+  readonly offset = doubleZeros(3);
   /** Field in the 6D earth frame of the accepted fit, µT. */
-  readonly field = new Float64Array(3);
+  readonly field = doubleZeros(3);
   private sinceSolve = 0;
 
   constructor(cfg: MagHardIronConfig) {
@@ -123,7 +124,7 @@ export class MagHardIronEstimator {
    * µT (sensor frame). An array, not arguments: numbers passed to a call V8 does not inline are
    * boxed (an allocation per reading).
    */
-  readonly input = new Float64Array(8);
+  readonly input = doubleZeros(8);
 
   /** Adds the reading in {@link input}; {@link offset} changes when a fit is accepted. */
   update(): void {
@@ -273,8 +274,8 @@ export class MagHardIronEstimator {
     if (!st || !Array.isArray(st.sums) || st.sums.length !== 17 || !Array.isArray(st.fit) || st.fit.length !== 8 || !Array.isArray(st.accepted) || st.accepted.length !== 6) {
       throw new ImuError('IMU_ERR_BAD_OPTION', "option 'state': hard-iron state is malformed", { option: 'state' });
     }
-    this.s.set(st.sums.map(Number));
-    this.fit.set(st.fit.map(Number));
+    for (let i = 0; i < 17; i++) this.s[i] = Number(st.sums[i]);
+    for (let i = 0; i < 8; i++) this.fit[i] = Number(st.fit[i]);
     if (this.fit[6] < 0) this.fit[6] = Infinity;
     for (let i = 0; i < 3; i++) {
       this.offset[i] = Number(st.accepted[i]);

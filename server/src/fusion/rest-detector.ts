@@ -6,7 +6,7 @@
 import type { Vec3 } from '../math/vec3.js';
 import { ButterworthLowpass, type ButterworthLowpassState } from './butterworth-lowpass.js';
 import { ImuError } from '../errors.js';
-import { doubleArray } from './double-elements.js';
+import { doubleArray, doubleZeros } from './double-elements.js';
 
 /** Thresholds in SI units. */
 export interface RestDetectorConfig {
@@ -33,12 +33,12 @@ export interface RestDetectorState {
 }
 
 // Indices into RestDetector.k: thresholds (squared where compared squared) and the quiet time, doubles
-// in one Float64Array. Read per sample through a copied cfg object, whose shape follows the values given
+// in one plain array (doubleZeros). Read per sample through a copied cfg object, whose shape follows the values given
 // (the VQF's and the pose capture's differ), the update saw several maps and boxed numbers.
 const MIN_T = 0, TH_GYR2 = 1, TH_ACC2 = 2, MAX_BIAS = 3, REST_T = 4, SLOTS = 5;
 
 export class RestDetector {
-  private readonly k = new Float64Array(SLOTS);
+  private readonly k = doubleZeros(SLOTS);
   private readonly gyrFilter: ButterworthLowpass;
   private readonly accFilter: ButterworthLowpass;
   /** Low-passed gyro, rad/s (the bias measurement at rest). */

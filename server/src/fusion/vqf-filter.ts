@@ -19,7 +19,7 @@ import { MagDisturbanceDetector, type MagDisturbanceConfig, type MagDisturbanceS
 import { gainFromTau } from './first-order-gain.js';
 import { booleanParam, defaultsOf, defineParams, numberParam } from './filter-params.js';
 import { FilterBase } from './filter-base.js';
-import { doubleArray } from './double-elements.js';
+import { doubleArray, doubleZeros } from './double-elements.js';
 import { MagHardIronEstimator, type MagHardIronConfig, type MagHardIronState } from './mag-hard-iron.js';
 
 /**
@@ -191,7 +191,7 @@ const DT_TOLERANCE = 0.01;
 /** Shortest time between two readings fed to the hard-iron fit, s (a 50 Hz subsample of the field). */
 const HARD_IRON_MIN_PERIOD = 0.019;
 
-// Indices into VqfFilter.x: its scalars, doubles in one Float64Array. As object fields their
+// Indices into VqfFilter.x: its scalars, doubles in one plain array (doubleZeros). As object fields their
 // representation follows the values given (a Smi first, a double later; a second filter with other
 // params), each change a new map that deoptimises the per-sample code, and the rarely run parts
 // (the hard-iron path) then run unoptimised for thousands of samples, boxing every double. A field
@@ -201,7 +201,7 @@ const HELD_MAG_AGE = 8, SINCE_HARD_IRON = 9, MAG_HOLD_TIME = 10, TAU_MAG = 11, M
 
 export class VqfFilter extends FilterBase<VqfParams> implements OrientationFilter {
   readonly usesMag = true;
-  private readonly x = new Float64Array(SLOTS);
+  private readonly x = doubleZeros(SLOTS);
   private readonly gyrQuat: Quat = doubleArray(1, 0, 0, 0);
   private readonly accQuat: Quat = doubleArray(1, 0, 0, 0);
   /** The un-normalised product of an update, normalised into its quaternion by {@link setNormalized}. */
@@ -281,12 +281,12 @@ export class VqfFilter extends FilterBase<VqfParams> implements OrientationFilte
     if (mag !== null) {
       const mn = mag[0] * mag[0] + mag[1] * mag[1] + mag[2] * mag[2];
       if (mn > 0 && Number.isFinite(mn)) {
-        if (!this.magSeen) {
+        if (this.magSeen === false) {
           this.magSeen = true;
           this.biasEstimator.configure(this.biasConfig(), this.x[DT]);
         }
         let field: Readonly<Vec3> = mag;
-        if (this.hardIronOn) field = this.removeHardIron(mag);
+        if (this.hardIronOn === true) field = this.removeHardIron(mag);
         rotate(this.gyrQuat, field, this.heldMag);
         this.x[HELD_MAG_AGE] = 0;
         this.updateMag(this.heldMag);
@@ -444,7 +444,7 @@ export class VqfFilter extends FilterBase<VqfParams> implements OrientationFilte
     p[3] = cw * q[3] + cx * q[2] - cy * q[1];
     setNormalized(q, p);
     this.updateQuat6D();
-    if (this.biasOn) this.biasEstimator.update(this.q6, ae, this.restDetector.rest, this.restDetector.gyrLp);
+    if (this.biasOn === true) this.biasEstimator.update(this.q6, ae, this.restDetector.rest, this.restDetector.gyrLp);
     return true;
   }
 
@@ -457,7 +457,7 @@ export class VqfFilter extends FilterBase<VqfParams> implements OrientationFilte
     rotate(this.accQuat, magI, me);
     let k = this.x[K_MAG];
     let heading: number;
-    if (this.rejectOn) {
+    if (this.rejectOn === true) {
       this.magDetector.update(me, this.restDetector.gyrLp);
       k *= this.magDetector.gain;
       heading = this.magDetector.heading;
