@@ -7,6 +7,10 @@ Subcommands (all write files that are committed, so CI needs no Python):
   golden --out FILE               sample-by-sample fixture of the reference filter on a few seconds
                                   of bundled trials (test/fusion/vqf-golden.test.ts)
   timing [--n N]                  C++ batch update time per sample, ns (printed as JSON)
+  quats DIR                       the reference's 9D and 6D quaternions for the device-fed series that
+                                  scripts/vqf-device-baseline.ts writes into DIR (NAME.f64: n rows of
+                                  gyr, acc, mag as float64, mag 0 on rows without a new sample;
+                                  NAME.json: gyrTs, magTs); writes NAME.q9.f64 and NAME.q6.f64 (n×4)
 
 Trial files: the CSV format of data/broad/README.md (.csv or .csv.gz). The reference runs with
 its default parameters, one IMU sample per row, the magnetometer on every row (as in the VQF
@@ -188,6 +192,22 @@ def cmd_golden(args):
         f.write('\n')
 
 
+def cmd_quats(args):
+    names = sorted(f[:-4] for f in os.listdir(args.dir) if f.endswith('.f64') and not f.endswith(('.q9.f64', '.q6.f64')))
+    for name in names:
+        base = os.path.join(args.dir, name)
+        with open(base + '.json') as f:
+            meta = json.load(f)
+        data = np.fromfile(base + '.f64', dtype=np.float64).reshape(-1, 9)
+        gyr, acc, mag = (np.ascontiguousarray(data[:, k:k + 3]) for k in (0, 3, 6))
+        # The C++ update skips the magnetometer on an all-zero sample; magTs is the device's field rate.
+        q9 = vqf.VQF(meta['gyrTs'], meta['gyrTs'], meta['magTs']).updateBatch(gyr, acc, mag)['quat9D']
+        q6 = vqf.VQF(meta['gyrTs']).updateBatch(gyr, acc)['quat6D']
+        np.ascontiguousarray(q9).tofile(base + '.q9.f64')
+        np.ascontiguousarray(q6).tofile(base + '.q6.f64')
+    print('%d series' % len(names), file=sys.stderr)
+
+
 def cmd_timing(args):
     n = args.n
     rng = np.random.default_rng(1)
@@ -221,8 +241,10 @@ def main():
     t = sub.add_parser('timing')
     t.add_argument('--n', type=int, default=1_000_000)
     t.add_argument('--repeat', type=int, default=5)
+    q = sub.add_parser('quats')
+    q.add_argument('dir')
     a = p.parse_args()
-    {'baseline': cmd_baseline, 'golden': cmd_golden, 'timing': cmd_timing}[a.cmd](a)
+    {'baseline': cmd_baseline, 'golden': cmd_golden, 'timing': cmd_timing, 'quats': cmd_quats}[a.cmd](a)
 
 
 if __name__ == '__main__':

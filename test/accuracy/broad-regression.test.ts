@@ -4,7 +4,7 @@ import { join } from 'node:path';
 import { readTrial } from '../../server/src/dataset/trial-reader.js';
 import { meanScore, type ErrorScore } from '../../server/src/dataset/broad-metric.js';
 import { DEFAULT_FILTER_NAME } from '../../server/src/fusion/filter-registry.js';
-import { evaluateTrial, readBaseline, trialSeries, type EvalOptions } from '../../server/src/cli/trial-evaluation.js';
+import { evaluateTrial, readBaseline, trialSeries } from '../../server/src/cli/trial-evaluation.js';
 import { augmentTrial, SYNTHETIC_CASES } from '../../server/src/dataset/augment.js';
 
 // The product path, the same code as `imu-bridge eval`: each trial synthesised into the dump the
@@ -20,14 +20,17 @@ function online9D(): ErrorScore[] {
   return online9DScores;
 }
 
-function mean(o: Omit<EvalOptions, 'filter'>): ErrorScore {
-  return meanScore(trials.map((tr, i) => evaluateTrial(tr, { filter: DEFAULT_FILTER_NAME, feed: 'device', ...o }, series[i]).score));
-}
-
 // Thresholds sit a little above the measured means on this path (`imu-bridge eval data/broad/*.csv.gz`,
 // with --no-mag, with --offline): 9D 2.078°/0.697°, 6D incl 0.711° heading 1.768°, offline 9D 1.634°/0.544°.
 // Issue 12's targets 9D 2.00°/0.66° and 6D incl 0.66° are not reached yet (docs/fusion.md).
-const baseline = readBaseline(join(__dirname, '../../data/baselines/vqf-reference.json'));
+// The reference VQF fed the same way (scripts/vqf-device-baseline.ts): the filter's difference, not the feed's.
+const baseline = readBaseline(join(__dirname, '../../data/baselines/vqf-reference-device.json'));
+/**
+ * How far the 6D default filter may lie above the reference VQF on the same feed, deg: they are the
+ * same filter (6D defaults = the reference's), but ours steps each sample by the device's
+ * timestamps and the reference by a fixed period, which moves the scores by up to ±0.0003°.
+ */
+const SAME_FILTER_TOLERANCE = 1e-3;
 /** Largest excess of the default filter's 9D total over the reference VQF's, deg. */
 const MAX_EXCESS_OVER_VQF = 0.3;
 describe('accuracy of the default filter on the ten bundled BROAD trials, as the device sends them (mean of per-trial RMSE)', () => {
@@ -47,10 +50,16 @@ describe('accuracy of the default filter on the ten bundled BROAD trials, as the
     });
   });
 
-  it('6D: inclination ≤ 0.72°, heading (offset removed) ≤ 1.8°', () => {
-    const s = mean({ useMag: false });
+  it('6D: inclination ≤ 0.72°, heading (offset removed) ≤ 1.8°, and every trial no worse than the reference VQF', () => {
+    const scores = trials.map((tr, i) => evaluateTrial(tr, { filter: DEFAULT_FILTER_NAME, feed: 'device', useMag: false }, series[i]).score);
+    const s = meanScore(scores);
     expect(s.inclination_deg).toBeLessThan(0.72);
     expect(s.heading_deg).toBeLessThan(1.8);
+    trials.forEach((tr, i) => {
+      const ref = baseline.modes['6d'].get(tr.name);
+      expect(ref, tr.name).toBeDefined();
+      expect(scores[i].total_deg, tr.name).toBeLessThanOrEqual(ref!.total + SAME_FILTER_TOLERANCE);
+    });
   });
 
   // Synthetic disturbances (server/src/dataset/augment.ts) on one dev trial, as the device would

@@ -12,7 +12,13 @@ import { checkInputFile } from './input-file-check.js';
 import { addRangeOptions, rangeOptions } from './synth-command.js';
 import { CLIP_POLICIES, DEFAULT_CLIP_POLICY, type ClipPolicy } from '../pipeline/clip-guard.js';
 
-/** A trial beside its baseline score: `delta` = ours − baseline (total, degrees); `worse` when > 0. */
+/**
+ * Largest excess over a baseline score that is not flagged, degrees: the baseline files keep four
+ * decimals, so a smaller difference is their rounding, not a worse filter.
+ */
+const BASELINE_ROUNDING_DEG = 5e-5;
+
+/** A trial beside its baseline score: `delta` = ours − baseline (total, degrees); `worse` when > {@link BASELINE_ROUNDING_DEG}. */
 interface BaselineComparison {
   baseline: BaselineScore | null;
   delta_total_deg: number | null;
@@ -24,7 +30,7 @@ function compareWithBaseline(trials: TrialResult[], scores: Map<string, Baseline
   return trials.map((t) => {
     const b = scores.get(t.trial) ?? null;
     const delta = b === null ? null : t.score.total_deg - b.total;
-    return { baseline: b, delta_total_deg: delta, worse: delta !== null && delta > 0 };
+    return { baseline: b, delta_total_deg: delta, worse: delta !== null && delta > BASELINE_ROUNDING_DEG };
   });
 }
 
@@ -54,7 +60,7 @@ function formatEvalTable(res: { trials: TrialResult[]; mean: ErrorScore }, predi
     const have = cmp.filter((c) => c.baseline !== null);
     const avg = (f: (b: BaselineScore) => number): string => (have.length === cmp.length ? f3(have.reduce((a, c) => a + f(c.baseline!), 0) / have.length) : '-');
     const d = have.length === cmp.length ? res.mean.total_deg - have.reduce((a, c) => a + c.baseline!.total, 0) / have.length : null;
-    mean.push(avg((b) => b.total), avg((b) => b.heading), avg((b) => b.inclination), d === null ? '-' : `${d > 0 ? '+' : ''}${f3(d)}`, d !== null && d > 0 ? 'WORSE' : '');
+    mean.push(avg((b) => b.total), avg((b) => b.heading), avg((b) => b.inclination), d === null ? '-' : `${d > 0 ? '+' : ''}${f3(d)}`, d !== null && d > BASELINE_ROUNDING_DEG ? 'WORSE' : '');
   }
   const all = [head, ...rows, mean];
   const w = head.map((_, i) => Math.max(...all.map((r) => (r[i] ?? '').length)));
