@@ -1,5 +1,5 @@
 import { describe, it, expect } from 'vitest';
-import { existsSync, mkdtempSync, readFileSync, writeFileSync, promises as fsp } from 'node:fs';
+import { existsSync, mkdtempSync, readFileSync, statSync, writeFileSync, promises as fsp } from 'node:fs';
 import { tmpdir } from 'node:os';
 import { join } from 'node:path';
 import { spawn } from 'node:child_process';
@@ -12,19 +12,28 @@ import { bufferIo } from './helpers.js';
 
 const dir = mkdtempSync(join(tmpdir(), 'imu-cli-rec-'));
 
+/** Resolves once `cond()` holds (checked every 20 ms); rejects after 20 s naming `what`. */
+async function until(cond: () => boolean, what: string): Promise<void> {
+  for (const end = Date.now() + 20_000; !cond(); ) {
+    if (Date.now() > end) throw new Error(`timed out waiting for ${what}`);
+    await new Promise((r) => setTimeout(r, 20));
+  }
+}
+
 describe('record', () => {
   it('records every byte from a pty until interrupted', async () => {
     const pair = await openPtyPair();
     const out = join(dir, 'rec.dump');
     const io = bufferIo();
     const done = runCli(['record', '--port', pair.a, '--out', out], io);
-    await new Promise((r) => setTimeout(r, 300));
+    // Conditions, not sleeps: the port open before the first byte, every byte on disk before Ctrl-C.
+    await until(() => io.stderr.includes(': open'), 'the port to open');
     const data = Buffer.alloc(200_000);
     for (let i = 0; i < data.length; i++) data[i] = (i * 31 + (i >> 8)) & 0xff;
     // Async writes: a blocking write into a full pty would stall the reader in this same process.
     const fh = await fsp.open(pair.b, 'w');
     for (let i = 0; i < data.length; i += 4096) await fh.write(data, i, Math.min(4096, data.length - i));
-    await new Promise((r) => setTimeout(r, 300));
+    await until(() => existsSync(out) && statSync(out).size >= data.length, 'every byte in the file');
     await fh.close();
     io.interrupt();
     expect(await done).toBe(EXIT_OK);
