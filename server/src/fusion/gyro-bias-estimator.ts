@@ -161,34 +161,32 @@ export class GyroBiasEstimator {
     const s22 = h6 * c20 + h7 * c21 + h8 * c22 + w2;
     const a00 = s11 * s22 - s12 * s12, a01 = s02 * s12 - s01 * s22, a02 = s01 * s12 - s02 * s11;
     const det = s00 * a00 + s01 * a01 + s02 * a02;
-    if (!(det > 0) || !Number.isFinite(det)) return;
+    if (!(det > 0 && det < Infinity)) return; // positive and finite, as one comparison (Number.isFinite here boxed det)
     const id = 1 / det;
     const i00 = a00 * id, i01 = a01 * id, i02 = a02 * id;
     const i11 = (s00 * s22 - s02 * s02) * id, i12 = (s01 * s02 - s00 * s12) * id, i22 = (s00 * s11 - s01 * s01) * id;
     // K = [c0 c1 c2] S⁻¹: b += K e = Σ_j c_j (S⁻¹ e)_j; P −= Σ_ij c_i S⁻¹_ij c_jᵀ.
     const u0 = i00 * e0 + i01 * e1 + i02 * e2, u1 = i01 * e0 + i11 * e1 + i12 * e2, u2 = i02 * e0 + i12 * e1 + i22 * e2;
-    let nb0 = b0 + c00 * u0 + c10 * u1 + c20 * u2;
-    let nb1 = b1 + c01 * u0 + c11 * u1 + c21 * u2;
-    let nb2 = b2 + c02 * u0 + c12 * u1 + c22 * u2;
-    // d_j = Σ_i S⁻¹_ji c_i, then P −= Σ_j d_j c_jᵀ.
-    const d00 = i00 * c00 + i01 * c10 + i02 * c20, d01 = i00 * c01 + i01 * c11 + i02 * c21, d02 = i00 * c02 + i01 * c12 + i02 * c22;
-    const d10 = i01 * c00 + i11 * c10 + i12 * c20, d11 = i01 * c01 + i11 * c11 + i12 * c21, d12 = i01 * c02 + i11 * c12 + i12 * c22;
-    const d20 = i02 * c00 + i12 * c10 + i22 * c20, d21 = i02 * c01 + i12 * c11 + i22 * c21, d22 = i02 * c02 + i12 * c12 + i22 * c22;
+    // Bias and covariance are stored as soon as each is known, so fewer values stay live at once
+    // (with all of them live, TurboFan spills them to the stack and reloads them).
+    const nb0 = b0 + c00 * u0 + c10 * u1 + c20 * u2;
+    const nb1 = b1 + c01 * u0 + c11 * u1 + c21 * u2;
+    const nb2 = b2 + c02 * u0 + c12 * u1 + c22 * u2;
+    b[0] = nb0 > clip ? clip : nb0 < -clip ? -clip : nb0;
+    b[1] = nb1 > clip ? clip : nb1 < -clip ? -clip : nb1;
+    b[2] = nb2 > clip ? clip : nb2 < -clip ? -clip : nb2;
+    // d_j = Σ_i S⁻¹_ji c_i, then P −= Σ_j d_j c_jᵀ, one d_j at a time.
+    const d00 = i00 * c00 + i01 * c10 + i02 * c20, d10 = i01 * c00 + i11 * c10 + i12 * c20, d20 = i02 * c00 + i12 * c10 + i22 * c20;
     const q00 = p00 - (d00 * c00 + d10 * c10 + d20 * c20);
     const q01 = p01 - (d00 * c01 + d10 * c11 + d20 * c21);
     const q02 = p02 - (d00 * c02 + d10 * c12 + d20 * c22);
+    p[0] = q00; p[1] = q01; p[2] = q02; p[3] = q01; p[6] = q02;
+    const d01 = i00 * c01 + i01 * c11 + i02 * c21, d11 = i01 * c01 + i11 * c11 + i12 * c21, d21 = i02 * c01 + i12 * c11 + i22 * c21;
     const q11 = p11 - (d01 * c01 + d11 * c11 + d21 * c21);
     const q12 = p12 - (d01 * c02 + d11 * c12 + d21 * c22);
-    const q22 = p22 - (d02 * c02 + d12 * c12 + d22 * c22);
-    p[0] = q00; p[1] = q01; p[2] = q02;
-    p[3] = q01; p[4] = q11; p[5] = q12;
-    p[6] = q02; p[7] = q12; p[8] = q22;
-    nb0 = nb0 > clip ? clip : nb0 < -clip ? -clip : nb0;
-    nb1 = nb1 > clip ? clip : nb1 < -clip ? -clip : nb1;
-    nb2 = nb2 > clip ? clip : nb2 < -clip ? -clip : nb2;
-    b[0] = nb0;
-    b[1] = nb1;
-    b[2] = nb2;
+    p[4] = q11; p[5] = q12; p[7] = q12;
+    const d02 = i00 * c02 + i01 * c12 + i02 * c22, d12 = i01 * c02 + i11 * c12 + i12 * c22, d22 = i02 * c02 + i12 * c12 + i22 * c22;
+    p[8] = p22 - (d02 * c02 + d12 * c12 + d22 * c22);
   }
 
   private resetCovariance(): void {
