@@ -172,8 +172,8 @@ describe('parseTrial byte-level reading', () => {
     expect(a.acc[5]).toBe(9.7);
   });
 
-  it('reads signs, exponents and digit runs as Number() does, on and off the exact fast path', () => {
-    const fields = ['-0', '+0', '-0.0', '+5', '5.', '.5', '-.5', '007', '1e3', '1E-3', '1e+3', '-3.913601e-19', '1.3e-19', '4e22', '4e23', '1e-22', '1e-23', '9007199254740991', '9007199254740993', '0.30000000000000004', '12345678901234567890', '1e-400', '0e999', '0x10', '0b11', '  7', '7\t'];
+  it('reads signs, exponents and digit runs (fractions of every length the scanner steps through) as Number() does, on and off the exact fast path', () => {
+    const fields = ['-0', '+0', '-0.0', '+5', '5.', '.5', '-.5', '007', '1e3', '1E-3', '1e+3', '-3.913601e-19', '1.3e-19', '4e22', '4e23', '1e-22', '1e-23', '9007199254740991', '9007199254740993', '0.30000000000000004', '12345678901234567890', '1e-400', '0e999', '0x10', '0b11', '  7', '7\t', '0.1', '0.12', '0.123', '0.1234', '-0.12345', '1.123456', '0.1234567e-3', '2.'];
     for (const f of fields) {
       const text = TEXT.replace('0.4,0.5,0.6', `0.4,${f},0.6`);
       expect(agrees(text), f).toBe(true);

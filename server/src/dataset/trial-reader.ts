@@ -248,18 +248,37 @@ function scanRows(b: Uint8Array, start: number, stop: number, out: RowSink, row:
       }
       let digits = i - intStart;
       let e = 0;
-      if (b[i] === DOT) {
+      if (d === DOT - 0x30) {
         const fracStart = ++i;
-        d = b[i] - 0x30;
-        while (d >>> 0 < 10) {
-          m = m * 10 + d;
-          d = b[++i] - 0x30;
+        // Three digits a step (the fraction is most of a field's digits): a third of the loop's
+        // overhead per byte. While m < 2^53 every step is exact, so m is the same as digit by digit.
+        for (;;) {
+          d = b[i] - 0x30;
+          if (d >>> 0 >= 10) break;
+          const d2 = b[i + 1] - 0x30;
+          if (d2 >>> 0 >= 10) {
+            m = m * 10 + d;
+            i++;
+            d = d2;
+            break;
+          }
+          const d3 = b[i + 2] - 0x30;
+          if (d3 >>> 0 >= 10) {
+            m = m * 100 + (d * 10 + d2);
+            i += 2;
+            d = d3;
+            break;
+          }
+          m = m * 1000 + (d * 100 + d2 * 10 + d3);
+          i += 3;
         }
         e = fracStart - i;
         digits -= e;
       }
       if (digits === 0) break rows;
-      if ((b[i] | 0x20) === 0x65) {
+      // `d` is b[i] − 0x30 here, the byte that ended the digits.
+      let end = d + 0x30;
+      if ((end | 0x20) === 0x65) {
         let x = b[++i];
         let expNeg = false;
         if (x === MINUS || x === PLUS) {
@@ -274,8 +293,9 @@ function scanRows(b: Uint8Array, start: number, stop: number, out: RowSink, row:
           d = b[++i] - 0x30;
         }
         e += expNeg ? -p : p;
+        end = b[i];
       }
-      if (b[i] !== COMMA) break rows;
+      if (end !== COMMA) break rows;
       let v: number;
       if (m < MAX_EXACT && e >= -22 && e <= 22) v = e === 0 ? m : e > 0 ? m * POW10[e] : m / POW10[-e];
       else {
