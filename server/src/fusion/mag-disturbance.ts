@@ -206,7 +206,7 @@ export class MagDisturbanceDetector {
     // field if firstFieldWithoutRotation).
     const candNorm = x[CAND_NORM];
     if (Math.abs(n - candNorm) < normTh * candNorm && Math.abs(d - x[CAND_DIP]) < dipTh) {
-      if (gyrRate >= minGyr || (this.firstFieldWithoutRotation && refNorm === 0)) x[CAND_T] += dt;
+      if (gyrRate >= minGyr || (this.firstFieldWithoutRotation === true && refNorm === 0)) x[CAND_T] += dt;
       x[CAND_NORM] = candNorm + kRef * (n - candNorm);
       x[CAND_DIP] += kRef * (d - x[CAND_DIP]);
       if (disturbed === true && (x[CAND_T] >= x[NEW_TIME] || (refNorm === 0 && x[CAND_T] >= x[NEW_FIRST_TIME]))) {

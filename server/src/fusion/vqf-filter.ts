@@ -9,7 +9,7 @@
  * Rest detection and a Kalman bias estimate (at rest and in motion) remove gyro bias.
  */
 import type { OrientationFilter, FilterFlags } from './orientation-filter.js';
-import { quatMultiply, type Quat } from '../math/quat.js';
+import type { Quat } from '../math/quat.js';
 import type { Vec3 } from '../math/vec3.js';
 import { ImuError } from '../errors.js';
 import { ButterworthLowpass, type ButterworthLowpassState } from './butterworth-lowpass.js';
@@ -276,7 +276,8 @@ export class VqfFilter extends FilterBase<VqfParams> implements OrientationFilte
     if (Number.isFinite(gyr[0]) && Number.isFinite(gyr[1]) && Number.isFinite(gyr[2])) this.updateGyr(gyr, dt);
     const an = acc[0] * acc[0] + acc[1] * acc[1] + acc[2] * acc[2];
     // q6 once per sample (updateAcc's bias update, the hard-iron fit and the outputs read it).
-    if (!(an > 0 && Number.isFinite(an) && this.updateAcc(acc, cdt))) this.updateQuat6D();
+    // `=== true`: a boolean result read without a strict comparison compiles to a generic ToBoolean.
+    if (!(an > 0 && Number.isFinite(an) && this.updateAcc(acc, cdt) === true)) this.updateQuat6D();
     this.x[HELD_MAG_AGE] += dt;
     if (mag !== null) {
       const mn = mag[0] * mag[0] + mag[1] * mag[1] + mag[2] * mag[2];
@@ -489,7 +490,7 @@ export class VqfFilter extends FilterBase<VqfParams> implements OrientationFilte
 
   /** {@link q6} = q_acc ⊗ q_gyr (after each update, reset and setState). */
   private updateQuat6D(): void {
-    quatMultiply(this.accQuat, this.gyrQuat, this.q6);
+    multiply(this.accQuat, this.gyrQuat, this.q6);
   }
 
   // The outputs are products of unit quaternions (each normalised in its update): unit to rounding, not normalised again.
@@ -699,9 +700,10 @@ export class VqfFilter extends FilterBase<VqfParams> implements OrientationFilte
   }
 }
 
-// setNormalized and rotate stay local on purpose: with math/quat.ts's quatRotate (and a module
+// setNormalized, rotate and multiply stay local on purpose: with math/quat.ts's quatRotate (and a module
 // quatSetNormalized) VqfFilter ran at 0.72× the updates/s on BROAD trial 07 (median of 15
-// interleaved runs). setNormalized also differs from quatNormalize: it scales by the inverse norm and
+// interleaved runs); quatMultiply, shared by every filter and too large for V8 to inline here, cost a
+// call per sample (callgrind: 114 instructions per update). setNormalized also differs from quatNormalize: it scales by the inverse norm and
 // keeps the last good value on a degenerate input, where quatNormalize returns the identity.
 
 /**
@@ -732,4 +734,14 @@ function rotate(q: Readonly<Quat>, v: Readonly<Vec3>, out: Vec3): void {
   out[0] = ox;
   out[1] = oy;
   out[2] = oz;
+}
+
+/** `a ⊗ b` into `out` (may alias neither): math/quat.ts's quatMultiply, the same products in the same order. */
+function multiply(a: Readonly<Quat>, b: Readonly<Quat>, out: Quat): void {
+  const aw = a[0], ax = a[1], ay = a[2], az = a[3];
+  const bw = b[0], bx = b[1], by = b[2], bz = b[3];
+  out[0] = aw * bw - ax * bx - ay * by - az * bz;
+  out[1] = aw * bx + ax * bw + ay * bz - az * by;
+  out[2] = aw * by - ax * bz + ay * bw + az * bx;
+  out[3] = aw * bz + ax * by - ay * bx + az * bw;
 }
