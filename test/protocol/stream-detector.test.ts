@@ -39,6 +39,22 @@ describe('StreamDemux', () => {
     }
   });
 
+  it('hands frames to onFrame instead of the frame event, the same frames, and still re-probes on silence', () => {
+    const all: DeviceFrame[] = [];
+    new FrameDecoderCore().push(DUMP, (f) => all.push(f));
+    const direct: DeviceFrame[] = [];
+    const demux = new StreamDemux({ onFrame: (f) => direct.push(f) });
+    let emitted = 0;
+    demux.on('frame', () => emitted++);
+    for (const c of chunked(DUMP, 64)) demux.push(c);
+    expect(direct).toEqual(all);
+    expect(emitted).toBe(0);
+    // Frames count as output: PROBE_BYTES of text (no frame) after them send the demux back to probing.
+    expect(demux.kind).toBe('binary');
+    demux.push(TEXT.subarray(0, PROBE_BYTES));
+    expect(demux.kind).toBe(null);
+  });
+
   it('recognises the course text stream and loses no line', () => {
     for (const n of [1, 13, 100_000]) {
       const { kinds, frames, texts } = run(chunked(TEXT, n));

@@ -176,8 +176,7 @@ export class DeviceSession {
 
   private newDemux(): StreamDemux {
     // The converter copies a sample frame it holds, so one reused frame object serves (no allocation per sample).
-    const d = new StreamDemux({ reuseSampleFrames: true });
-    d.on('frame', this.onFrame);
+    const d = new StreamDemux({ reuseSampleFrames: true, onFrame: this.onFrame });
     d.on('warning', (w: DecoderWarning) => this.decoderWarning(w));
     d.on('text', (r: TextRecord) => this.h.text(r));
     const onLine = this.h.line;

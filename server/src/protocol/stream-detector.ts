@@ -5,7 +5,7 @@
  * `StreamDemux` (an EventEmitter; feed it with `push(chunk)`) emits:
  * - `'kind'` (`'binary' | 'text'`) once the stream is recognised, and again if it changes;
  * - `'frame'` (DeviceFrame) for each binary frame (with `reuseSampleFrames`, every sample frame is
- *   one reused object, valid only during the event), `'text'` (TextRecord) for each text record;
+ *   one reused object, valid only during the event; with `onFrame`, frames go there instead), `'text'` (TextRecord) for each text record;
  * - `'line'` (string, trimmed) for each non-blank text line, understood or not (for relaying);
  * - `'warning'` (a DecoderWarning of frame-decoder.ts) for dropped binary frames.
  * Rules: one valid CRC-checked frame means binary (text lines contain no 0x00, so they can never
@@ -30,6 +30,8 @@ const TEXT_RECORDS_NEEDED = 2;
 interface StreamDemuxOptions {
   /** Decode every sample frame into one reused object (no allocation per sample; a listener must not keep it). Default false. */
   reuseSampleFrames?: boolean;
+  /** Where each binary frame goes instead of the `'frame'` event: one call per frame rather than an emit, on the sample path. */
+  onFrame?: (f: DeviceFrame) => void;
 }
 
 /** Demultiplexer of binary frames and course text records; see the file header. */
@@ -45,9 +47,13 @@ export class StreamDemux extends EventEmitter {
   private binary: FrameDecoderCore;
   private text = new TextLineParserCore();
   private bytesSinceOutput = 0;
+  /** `options.onFrame`, or the `'frame'` event. */
+  private readonly onFrame: (f: DeviceFrame) => void;
+  private readonly onText = (r: TextRecord): void => void this.emit('text', r);
 
   constructor(options: StreamDemuxOptions = {}) {
     super();
+    this.onFrame = options.onFrame ?? ((f) => void this.emit('frame', f));
     const parse = options.reuseSampleFrames === true ? reusingDevicePayloadParser() : undefined;
     this.binary = new FrameDecoderCore({ parse, onWarning: (w) => this.emit('warning', w) });
     this.text.onLine = (line) => this.emit('line', line);
@@ -98,17 +104,16 @@ export class StreamDemux extends EventEmitter {
   }
 
   private route(chunk: Uint8Array): void {
-    let out = 0;
+    // Output is counted from the parsers' counters: no closure per chunk.
+    let out: number;
     if (this.current === 'binary') {
-      this.binary.push(chunk, (f: DeviceFrame) => {
-        out++;
-        this.emit('frame', f);
-      });
+      const before = this.binary.counters.frames;
+      this.binary.push(chunk, this.onFrame);
+      out = this.binary.counters.frames - before;
     } else {
-      this.text.push(chunk, (r: TextRecord) => {
-        out++;
-        this.emit('text', r);
-      });
+      const before = this.text.counters.records;
+      this.text.push(chunk, this.onText);
+      out = this.text.counters.records - before;
     }
     this.bytesSinceOutput = out > 0 ? 0 : this.bytesSinceOutput + chunk.length;
     if (this.bytesSinceOutput >= PROBE_BYTES) {
