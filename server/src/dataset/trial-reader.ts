@@ -130,7 +130,7 @@ export function parseTrial(input: string | Uint8Array, name: string, file: strin
     if (out.k === out.t.length) out = grown(out);
     if (pos < stop) {
       const k0 = out.k;
-      const next = scanRows(u8, pos, stop, out, row);
+      const next = scanRows(u8, pos, stop, out);
       lineNo += out.k - k0;
       if (out.k > k0) checkTime(out.t, k0, out.k, file, lineNo - (out.k - k0));
       pos = next;
@@ -221,15 +221,20 @@ const DOT = 0x2e;
  * `Number()`'s bit for bit; any other number in the row (more digits, a larger exponent) is read by
  * `Number()` on its bytes.
  */
-function scanRows(b: Uint8Array, start: number, stop: number, out: RowSink, row: Float64Array): number {
+function scanRows(b: Uint8Array, start: number, stop: number, out: RowSink): number {
   let pos = start;
-  const cap = out.t.length;
-  rows: while (pos < stop && out.k < cap) {
+  const { t, gyr, acc, mag, quat, movement } = out;
+  const cap = t.length;
+  let k = out.k;
+  // Each value goes straight to its array at row k; a row given up on is left there, to be overwritten.
+  rows: while (pos < stop && k < cap) {
     let i = pos;
+    const k3 = 3 * k;
+    const k4 = 4 * k;
     for (let c = 0; c < COLUMNS - 1; c++) {
       let ch = b[i];
       if (ch === COMMA && c >= 10) {
-        row[c] = NaN;
+        quat[k4 + c - 10] = NaN;
         i++;
         continue;
       }
@@ -304,20 +309,26 @@ function scanRows(b: Uint8Array, start: number, stop: number, out: RowSink, row:
         if (!Number.isFinite(v)) break rows;
         neg = false;
       }
-      row[c] = neg ? -v : v;
+      if (neg) v = -v;
+      if (c === 0) t[k] = v;
+      else if (c < 4) gyr[k3 + c - 1] = v;
+      else if (c < 7) acc[k3 + c - 4] = v;
+      else if (c < 10) mag[k3 + c - 7] = v;
+      else quat[k4 + c - 10] = v;
       i++;
     }
-    const q = row[10] !== row[10];
-    if (q !== (row[11] !== row[11]) || q !== (row[12] !== row[12]) || q !== (row[13] !== row[13])) break;
+    const q = quat[k4] !== quat[k4];
+    if (q !== (quat[k4 + 1] !== quat[k4 + 1]) || q !== (quat[k4 + 2] !== quat[k4 + 2]) || q !== (quat[k4 + 3] !== quat[k4 + 3])) break;
     const mv = b[i];
     if (mv !== 0x30 && mv !== 0x31) break;
     let nl = i + 1;
     if (b[nl] === CR) nl++;
     if (b[nl] !== NL) break;
-    row[14] = mv - 0x30;
-    store(out, row);
+    movement[k] = mv - 0x30;
+    k++;
     pos = nl + 1;
   }
+  out.k = k;
   return pos;
 }
 
