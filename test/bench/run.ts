@@ -87,7 +87,7 @@ function benchEvalStages(files: string[]): void {
   line(`eval of the ${files.length} trials in one thread, CPU ms per stage (of it the first trial, where the JIT warms up): ${stages.map((s) => `${s} ${total.get(s)!.toFixed(0)} (${first.get(s)!.toFixed(0)})`).join(', ')}; total ${(all / 1000).toFixed(2)} s`);
 }
 
-/** `imu-bridge eval` of the trials as a user runs it: a fresh process of the built CLI (worker threads, one per core), wall time, median of 5. */
+/** `imu-bridge eval` of the trials as a user runs it: a fresh process of the built CLI (one thread per core, the main one and workers), wall time, median of 5. */
 function benchEvalEndToEnd(files: string[]): void {
   const runs: number[] = [];
   const load0 = loadavg()[0];
