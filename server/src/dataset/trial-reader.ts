@@ -325,10 +325,11 @@ function scanRows(b: Uint8Array, start: number, stop: number, out: RowSink): num
     if (b[nl] === CR) nl++;
     if (b[nl] !== NL) break;
     movement[k] = mv - 0x30;
-    k++;
+    // Stored per row, not once after the loop: code after a long loop has no type feedback when the
+    // loop is compiled (on-stack replacement), and reaching it would deoptimise the scan every trial.
+    out.k = ++k;
     pos = nl + 1;
   }
-  out.k = k;
   return pos;
 }
 
