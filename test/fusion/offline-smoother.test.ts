@@ -5,6 +5,8 @@ import { VqfFilter } from '../../server/src/fusion/vqf-filter.js';
 import { readTrial } from '../../server/src/dataset/trial-reader.js';
 import { augmentTrial, SYNTHETIC_CASES } from '../../server/src/dataset/augment.js';
 import { evaluateTrial, trialSeries } from '../../server/src/cli/trial-evaluation.js';
+import type { SampleSeries } from '../../server/src/cli/sample-series.js';
+import type { Trial } from '../../server/src/dataset/trial-reader.js';
 import { DEFAULT_FILTER_NAME } from '../../server/src/fusion/filter-registry.js';
 import { scoreTrial } from '../../server/src/dataset/broad-metric.js';
 import { ImuError } from '../../server/src/errors.js';
@@ -42,6 +44,14 @@ function maxError(est: Float64Array, truth: Float64Array, from: number, to: numb
     worst = Math.max(worst, quatAngleBetween(a, b));
   }
   return (worst * 180) / Math.PI;
+}
+
+/** 9D total of the smoother over `series` (as runOffline feeds it: held magnetometer rows) with these heading settings, deg. */
+function offline9DWith(tr: Trial, series: SampleSeries, heading: Parameters<typeof smoothOffline>[1]['heading']): number {
+  const held = new Float64Array(series.mag);
+  for (let k = 3; k < held.length; k++) if (Number.isNaN(held[k])) held[k] = held[k - 3];
+  const q = smoothOffline({ t: series.t, gyr: series.gyr, acc: series.acc, mag: held, length: series.n }, { useMag: true, heading });
+  return scoreTrial(q, tr, { sixD: false }).total_deg;
 }
 
 describe('smoothOffline', () => {
@@ -130,11 +140,7 @@ describe('smoothOffline', () => {
     const offline = evaluateTrial(tr, { filter: DEFAULT_FILTER_NAME, feed: 'csv', useMag: true, offline: true }).score.total_deg;
     expect(offline).toBeLessThanOrEqual(online);
     // With the unverified online heading as evidence (the old rule) the smoother is worse here.
-    const series = trialSeries(tr, 'csv');
-    const held = new Float64Array(series.mag);
-    for (let k = 3; k < held.length; k++) if (Number.isNaN(held[k])) held[k] = held[k - 3];
-    const old = smoothOffline({ t: series.t, gyr: series.gyr, acc: series.acc, mag: held, length: series.n }, { useMag: true, heading: { onlineVerifiedOnly: 0 } });
-    expect(scoreTrial(old, tr, { sixD: false }).total_deg).toBeGreaterThan(online);
+    expect(offline9DWith(tr, trialSeries(tr, 'csv'), { onlineVerifiedOnly: 0 })).toBeGreaterThan(online);
   });
 
   it('is not worse than the online filter where the online filter gives in to a disturbed field: a magnet attached halfway', () => {
@@ -148,10 +154,7 @@ describe('smoothOffline', () => {
     const online = evaluateTrial(tr, { filter: DEFAULT_FILTER_NAME, feed: 'csv', useMag: true }, series).score.total_deg;
     const offline = evaluateTrial(tr, { filter: DEFAULT_FILTER_NAME, feed: 'csv', useMag: true, offline: true }, series).score.total_deg;
     expect(offline).toBeLessThanOrEqual(online + 0.01);
-    const held = new Float64Array(series.mag);
-    for (let k = 3; k < held.length; k++) if (Number.isNaN(held[k])) held[k] = held[k - 3];
-    const old = smoothOffline({ t: series.t, gyr: series.gyr, acc: series.acc, mag: held, length: series.n }, { useMag: true, heading: { onlineUndisturbedOnly: 0 } });
-    expect(scoreTrial(old, tr, { sixD: false }).total_deg).toBeGreaterThan(online + 2);
+    expect(offline9DWith(tr, series, { onlineUndisturbedOnly: 0 })).toBeGreaterThan(online + 2);
   });
 
   it('does not take a magnet field at rest for the earth field: a room dipole 10 cm from the path, fast rotation', () => {
@@ -164,10 +167,7 @@ describe('smoothOffline', () => {
     const online = evaluateTrial(tr, { filter: DEFAULT_FILTER_NAME, feed: 'csv', useMag: true }, series).score.total_deg;
     const offline = evaluateTrial(tr, { filter: DEFAULT_FILTER_NAME, feed: 'csv', useMag: true, offline: true }, series).score.total_deg;
     expect(offline).toBeLessThan(online);
-    const held = new Float64Array(series.mag);
-    for (let k = 3; k < held.length; k++) if (Number.isNaN(held[k])) held[k] = held[k - 3];
-    const old = smoothOffline({ t: series.t, gyr: series.gyr, acc: series.acc, mag: held, length: series.n }, { useMag: true, heading: { motionReferenceRate: 0 } });
-    expect(scoreTrial(old, tr, { sixD: false }).total_deg).toBeGreaterThan(online + 5);
+    expect(offline9DWith(tr, series, { motionReferenceRate: 0 })).toBeGreaterThan(online + 5);
   });
 
   it('rejects too-short or inconsistent input with IMU_ERR_BAD_OPTION', () => {

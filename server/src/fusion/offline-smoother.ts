@@ -310,16 +310,17 @@ function fieldReference(norm: Float64Array, dip: Float64Array, gyr: Float64Array
   const refNorm = median(norm), refDip = median(dip);
   if (!(p.motionReferenceRate > 0)) return [refNorm, refDip];
   const th2 = p.motionReferenceRate * p.motionReferenceRate;
-  const mn: number[] = [], md: number[] = [];
+  const mn = new Float64Array(n), md = new Float64Array(n);
+  let m = 0;
   for (let i = 0; i < n; i++) {
     const k = 3 * i;
     if (gyr[k] * gyr[k] + gyr[k + 1] * gyr[k + 1] + gyr[k + 2] * gyr[k + 2] > th2) {
-      mn.push(norm[i]);
-      md.push(dip[i]);
+      mn[m] = norm[i];
+      md[m++] = dip[i];
     }
   }
-  if (mn.length < MIN_MOTION_SHARE * n) return [refNorm, refDip];
-  const moveNorm = median(Float64Array.from(mn)), moveDip = median(Float64Array.from(md));
+  if (m < MIN_MOTION_SHARE * n) return [refNorm, refDip];
+  const moveNorm = median(mn.subarray(0, m)), moveDip = median(md.subarray(0, m));
   const disagree = Math.abs(moveNorm - refNorm) > p.fieldNormTol * moveNorm || Math.abs(moveDip - refDip) > p.fieldDipTol;
   return disagree ? [moveNorm, moveDip] : [refNorm, refDip];
 }
