@@ -232,84 +232,85 @@ function scanRows(b: Uint8Array, start: number, stop: number, out: RowSink): num
     const k3 = 3 * k;
     const k4 = 4 * k;
     for (let c = 0; c < COLUMNS - 1; c++) {
+      // An empty quaternion field is NaN, stored where a value would be: the stores then run in the
+      // first row whatever it holds (a store first reached later has no type feedback in the loop
+      // compiled by then, and deoptimised the scan on the first row with a reference).
+      let v = NaN;
       let ch = b[i];
-      if (ch === COMMA && c >= 10) {
-        quat[k4 + c - 10] = NaN;
-        i++;
-        continue;
-      }
-      const from = i;
-      let neg = false;
-      if (ch === MINUS || ch === PLUS) {
-        neg = ch === MINUS;
-        ch = b[++i];
-      }
-      const intStart = i;
-      let m = 0;
-      let d = ch - 0x30;
-      while (d >>> 0 < 10) {
-        m = m * 10 + d;
-        d = b[++i] - 0x30;
-      }
-      let digits = i - intStart;
-      let e = 0;
-      if (d === DOT - 0x30) {
-        const fracStart = ++i;
-        // Three digits a step (the fraction is most of a field's digits): a third of the loop's
-        // overhead per byte. While m < 2^53 every step is exact, so m is the same as digit by digit.
-        for (;;) {
-          d = b[i] - 0x30;
-          if (d >>> 0 >= 10) break;
-          const d2 = b[i + 1] - 0x30;
-          if (d2 >>> 0 >= 10) {
-            m = m * 10 + d;
-            i++;
-            d = d2;
-            break;
-          }
-          const d3 = b[i + 2] - 0x30;
-          if (d3 >>> 0 >= 10) {
-            m = m * 100 + (d * 10 + d2);
-            i += 2;
-            d = d3;
-            break;
-          }
-          m = m * 1000 + (d * 100 + d2 * 10 + d3);
-          i += 3;
+      value: {
+        if (ch === COMMA && c >= 10) break value;
+        const from = i;
+        let neg = false;
+        if (ch === MINUS || ch === PLUS) {
+          neg = ch === MINUS;
+          ch = b[++i];
         }
-        e = fracStart - i;
-        digits -= e;
-      }
-      if (digits === 0) break rows;
-      // `d` is b[i] − 0x30 here, the byte that ended the digits.
-      let end = d + 0x30;
-      if ((end | 0x20) === 0x65) {
-        let x = b[++i];
-        let expNeg = false;
-        if (x === MINUS || x === PLUS) {
-          expNeg = x === MINUS;
-          x = b[++i];
-        }
-        let p = 0;
-        d = x - 0x30;
-        if (d >>> 0 >= 10) break rows;
+        const intStart = i;
+        let m = 0;
+        let d = ch - 0x30;
         while (d >>> 0 < 10) {
-          if (p < 100000) p = p * 10 + d;
+          m = m * 10 + d;
           d = b[++i] - 0x30;
         }
-        e += expNeg ? -p : p;
-        end = b[i];
+        let digits = i - intStart;
+        let e = 0;
+        if (d === DOT - 0x30) {
+          const fracStart = ++i;
+          // Three digits a step (the fraction is most of a field's digits): a third of the loop's
+          // overhead per byte. While m < 2^53 every step is exact, so m is the same as digit by digit.
+          for (;;) {
+            d = b[i] - 0x30;
+            if (d >>> 0 >= 10) break;
+            const d2 = b[i + 1] - 0x30;
+            if (d2 >>> 0 >= 10) {
+              m = m * 10 + d;
+              i++;
+              d = d2;
+              break;
+            }
+            const d3 = b[i + 2] - 0x30;
+            if (d3 >>> 0 >= 10) {
+              m = m * 100 + (d * 10 + d2);
+              i += 2;
+              d = d3;
+              break;
+            }
+            m = m * 1000 + (d * 100 + d2 * 10 + d3);
+            i += 3;
+          }
+          e = fracStart - i;
+          digits -= e;
+        }
+        if (digits === 0) break rows;
+        // `d` is b[i] − 0x30 here, the byte that ended the digits.
+        let end = d + 0x30;
+        if ((end | 0x20) === 0x65) {
+          let x = b[++i];
+          let expNeg = false;
+          if (x === MINUS || x === PLUS) {
+            expNeg = x === MINUS;
+            x = b[++i];
+          }
+          let p = 0;
+          d = x - 0x30;
+          if (d >>> 0 >= 10) break rows;
+          while (d >>> 0 < 10) {
+            if (p < 100000) p = p * 10 + d;
+            d = b[++i] - 0x30;
+          }
+          e += expNeg ? -p : p;
+          end = b[i];
+        }
+        if (end !== COMMA) break rows;
+        if (m < MAX_EXACT && e >= -22 && e <= 22) v = e === 0 ? m : e > 0 ? m * POW10[e] : m / POW10[-e];
+        else {
+          // Off the exact path (e.g. 1.3e-19): Number() on the field's bytes (all ASCII here).
+          v = Number(String.fromCharCode.apply(null, b.subarray(from, i) as unknown as number[]));
+          if (!Number.isFinite(v)) break rows;
+          neg = false;
+        }
+        if (neg) v = -v;
       }
-      if (end !== COMMA) break rows;
-      let v: number;
-      if (m < MAX_EXACT && e >= -22 && e <= 22) v = e === 0 ? m : e > 0 ? m * POW10[e] : m / POW10[-e];
-      else {
-        // Off the exact path (e.g. 1.3e-19): Number() on the field's bytes (all ASCII here).
-        v = Number(String.fromCharCode.apply(null, b.subarray(from, i) as unknown as number[]));
-        if (!Number.isFinite(v)) break rows;
-        neg = false;
-      }
-      if (neg) v = -v;
       if (c === 0) t[k] = v;
       else if (c < 4) gyr[k3 + c - 1] = v;
       else if (c < 7) acc[k3 + c - 4] = v;
@@ -319,12 +320,13 @@ function scanRows(b: Uint8Array, start: number, stop: number, out: RowSink): num
     }
     const q = quat[k4] !== quat[k4];
     if (q !== (quat[k4 + 1] !== quat[k4 + 1]) || q !== (quat[k4 + 2] !== quat[k4 + 2]) || q !== (quat[k4 + 3] !== quat[k4 + 3])) break;
-    const mv = b[i];
-    if (mv !== 0x30 && mv !== 0x31) break;
+    // One comparison for `0` and `1`, so that it has run before the first `1` (see above).
+    const mv = b[i] - 0x30;
+    if (mv >>> 0 > 1) break;
     let nl = i + 1;
     if (b[nl] === CR) nl++;
     if (b[nl] !== NL) break;
-    movement[k] = mv - 0x30;
+    movement[k] = mv;
     // Stored per row, not once after the loop: code after a long loop has no type feedback when the
     // loop is compiled (on-stack replacement), and reaching it would deoptimise the scan every trial.
     out.k = ++k;
