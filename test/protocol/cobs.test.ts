@@ -1,13 +1,15 @@
 import { describe, it, expect } from 'vitest';
 import fc from 'fast-check';
-import { cobsDecodeInto, cobsEncodeInto, cobsMaxEncodedLength } from '../../server/src/protocol/cobs.js';
+import { cobsDecodeInto, cobsEncodeBlockInPlace, cobsMaxEncodedLength } from '../../server/src/protocol/cobs.js';
 import * as firmware from '../helpers/device-wire.js';
 
 const hex = (b: Uint8Array): string => Buffer.from(b).toString('hex');
-/** The product's encoder into a fresh buffer of the largest size. */
+/** The product's encoder (one block, up to 254 bytes: every packet it sends) on a copy of `src` after a code slot. */
 function cobsEncode(src: Uint8Array): Uint8Array {
-  const dst = new Uint8Array(cobsMaxEncodedLength(src.length));
-  return dst.subarray(0, cobsEncodeInto(src, dst));
+  const buf = new Uint8Array(src.length + 1);
+  buf.set(src, 1);
+  cobsEncodeBlockInPlace(buf, 0, buf.length);
+  return buf;
 }
 /** The product's decoder into a buffer as long as the input, null when it refuses. */
 function cobsDecode(src: Uint8Array): Uint8Array | null {
@@ -25,32 +27,40 @@ describe('COBS', () => {
     expect(hex(cobsEncode(Uint8Array.of(0x11, 0x00, 0x00, 0x00)))).toBe('0211010101');
   });
 
-  it('round-trips runs of 253, 254, 255 and 508 non-zero bytes (block boundaries)', () => {
-    for (const n of [253, 254, 255, 256, 508, 509]) {
+  it('encodes up to one full block of 254 non-zero bytes in place, and refuses more', () => {
+    for (const n of [253, 254]) {
       const src = new Uint8Array(n).fill(0x42);
       const enc = cobsEncode(src);
       expect(enc.includes(0)).toBe(false);
-      expect(enc.length).toBeLessThanOrEqual(cobsMaxEncodedLength(n));
       expect(hex(cobsDecode(enc)!)).toBe(hex(src));
     }
     // 254 non-zero bytes: one full block, code 0xFF, no implied zero.
     const enc = cobsEncode(new Uint8Array(254).fill(1));
     expect(enc[0]).toBe(0xff);
     expect(enc.length).toBe(255);
+    expect(() => cobsEncode(new Uint8Array(255).fill(1))).toThrow(RangeError);
+    // In place at an offset inside a larger buffer: nothing outside [start, end) is touched.
+    const buf = Uint8Array.of(9, 9, 0, 0x11, 0x00, 0x33, 9);
+    cobsEncodeBlockInPlace(buf, 2, 6);
+    expect(hex(buf)).toBe('0909' + '02110233' + '09');
   });
 
-  it('round-trips all-zero buffers', () => {
+  it('decodes runs of 253, 254, 255 and 508 non-zero bytes (block boundaries) and all-zero buffers of the firmware', () => {
+    for (const n of [253, 254, 255, 256, 508, 509]) {
+      const src = new Uint8Array(n).fill(0x42);
+      const enc = firmware.cobsEncode(src);
+      expect(enc.length).toBeLessThanOrEqual(cobsMaxEncodedLength(n));
+      expect(hex(cobsDecode(enc)!)).toBe(hex(src));
+    }
     for (const n of [1, 2, 253, 254, 255, 600]) {
       const src = new Uint8Array(n);
-      const enc = cobsEncode(src);
-      expect(enc.includes(0)).toBe(false);
-      expect(hex(cobsDecode(enc)!)).toBe(hex(src));
+      expect(hex(cobsDecode(firmware.cobsEncode(src))!)).toBe(hex(src));
     }
   });
 
-  it('round-trips random buffers and never emits 0x00', () => {
+  it('round-trips random buffers up to a block and never emits 0x00', () => {
     fc.assert(
-      fc.property(fc.uint8Array({ maxLength: 700 }), (src) => {
+      fc.property(fc.uint8Array({ maxLength: 254 }), (src) => {
         const enc = cobsEncode(src);
         expect(enc.includes(0)).toBe(false);
         expect(enc.length).toBeLessThanOrEqual(cobsMaxEncodedLength(src.length));
@@ -62,8 +72,13 @@ describe('COBS', () => {
 
   it("agrees byte for byte with the firmware's encoder and decoder (ImuCobs.cpp)", () => {
     fc.assert(
-      fc.property(fc.uint8Array({ maxLength: 700 }), (src) => {
+      fc.property(fc.uint8Array({ maxLength: 254 }), (src) => {
         expect(hex(cobsEncode(src))).toBe(hex(firmware.cobsEncode(src)));
+      }),
+      { numRuns: 300 },
+    );
+    fc.assert(
+      fc.property(fc.uint8Array({ maxLength: 700 }), (src) => {
         expect(hex(cobsDecode(firmware.cobsEncode(src))!)).toBe(hex(src));
       }),
       { numRuns: 300 },

@@ -5,14 +5,14 @@
  */
 import { describe, it, expect } from 'vitest';
 import { openPtyPair } from '../helpers/pty.js';
-import { cobsDecodeInto, cobsEncodeInto } from '../../server/src/protocol/cobs.js';
+import { cobsDecodeInto } from '../../server/src/protocol/cobs.js';
 import { crc16 } from '../../server/src/protocol/crc16.js';
 import { MAX_WIRE_FRAME } from '../../server/src/protocol/frame-encoder.js';
 import { MAX_PACKET, MIN_PACKET, FRAME_SAMPLE } from '../../server/src/protocol/frames.js';
 import { PtyDevice, infoFrame, sampleBytes, sampleFrame } from './pty-device.js';
 import { startServe } from './serve-process.js';
 import { connectProbe, sourceIs } from './ws-probe.js';
-import { buildDevicePayload, encodeDeviceFrame, encodePayload } from '../helpers/device-wire.js';
+import { buildDevicePayload, cobsEncode, encodeDeviceFrame, encodePayload } from '../helpers/device-wire.js';
 
 type Counter = 'crc_errors' | 'resyncs' | 'bad_frames';
 
@@ -24,10 +24,7 @@ function badCrcFrame(seq: number): Buffer {
   const c = crc16(payload) ^ 0x5a5a;
   packet[payload.length] = c & 0xff;
   packet[payload.length + 1] = c >>> 8;
-  const out = Buffer.alloc(MAX_WIRE_FRAME);
-  const n = cobsEncodeInto(packet, out, 0, 0, packet.length);
-  out[n] = 0;
-  return out.subarray(0, n + 1);
+  return Buffer.from([...cobsEncode(packet), 0]);
 }
 
 /** Which counter a run of bytes between two delimiters lands in (from the framing rules of docs/protocol.md). */

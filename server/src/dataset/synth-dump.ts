@@ -51,9 +51,14 @@ const INFO_PERIOD_US = 1_000_000;
 /** AK8963 16-bit output range (HOFL is set beyond it). */
 const AK_MAX = 32760;
 
+/**
+ * Counts of `v` at `scale`, saturated to i16, and −0 (Math.round of a small negative) as 0: a −0 in
+ * the frame's count arrays turns them, and every array from their allocation site (the decoder's
+ * frames too), into arrays of doubles, which deoptimised the encoder and the decoder.
+ */
 function quantise(v: number, scale: number): number {
   const c = Math.round(v / scale);
-  return c > 32767 ? 32767 : c < -32768 ? -32768 : c;
+  return c > 32767 ? 32767 : c < -32768 ? -32768 : c === 0 ? 0 : c;
 }
 
 /** The info frame a synthesised dump starts with. */
@@ -94,28 +99,36 @@ const SYNTH_CHUNK_BYTES = 4096;
  */
 export function synthDumpChunks(trial: Trial, options: SynthDumpOptions, onChunk: (bytes: Uint8Array) => void): void {
   const info = synthInfoFrame(trial, options);
-  const n = trial.length;
   const out = new Uint8Array(SYNTH_CHUNK_BYTES);
-  const full = SYNTH_CHUNK_BYTES - MAX_WIRE_FRAME;
   const enc = new FrameEncoder();
   let o = 0;
   out[o++] = 0x00; // the firmware's start-up flush of a half frame at the host
   o += enc.encodeDeviceFrameInto(info, out, o);
+  if (trial.length === 0) onChunk(out.subarray(0, o));
+  else synthRows(trial, info, enc, out, o, onChunk);
+}
 
+/**
+ * The rows of `trial` as frames after the `o` bytes in `out`, handed on in pieces (see
+ * {@link synthDumpChunks}). A function of its own, holding only the loop: compiled while the loop
+ * runs (on the stack), a function also holds code run once per trial, which has no type feedback
+ * yet and deoptimised it on the next trial. And every path runs in the first rows, the last
+ * piece's hand-on included: code the loop reaches late (or after it) deoptimised it too.
+ */
+function synthRows(trial: Trial, info: InfoFrame, enc: FrameEncoder, out: Uint8Array, o: number, onChunk: (bytes: Uint8Array) => void): void {
+  const n = trial.length;
+  // Room for an info frame and a sample frame after any piece not yet handed on.
+  const full = SYNTH_CHUNK_BYTES - 2 * MAX_WIRE_FRAME;
   const gScale = ((info.gyroFsDps / 32768) * Math.PI) / 180;
   const aScale = (info.accelFsG / 32768) * STANDARD_GRAVITY;
-  const mScale = info.asa.map((a) => MAG_RES_16BIT_UT * ((a - 128) / 256 + 1));
+  const mScale0 = magScale(info.asa[0]), mScale1 = magScale(info.asa[1]), mScale2 = magScale(info.asa[2]);
   const f = emptySampleFrame();
   const g = trial.gyr, a = trial.acc, m = trial.mag, t = trial.t;
-  let lastInfoUs = n > 0 ? Math.round(t[0] * 1e6) : 0;
+  let lastInfoUs = Math.round(t[0] * 1e6);
   let magOverflow = false;
   for (let i = 0; i < n; i++) {
     const tUsAbs = Math.round(t[i] * 1e6);
     if (i > 0 && tUsAbs - lastInfoUs >= INFO_PERIOD_US) {
-      if (o > full) {
-        onChunk(out.subarray(0, o));
-        o = 0;
-      }
       o += enc.encodeDeviceFrameInto(info, out, o);
       lastInfoUs = tUsAbs;
     }
@@ -128,9 +141,9 @@ export function synthDumpChunks(trial: Trial, options: SynthDumpOptions, onChunk
     const magNew = i === 0 || m[k] !== m[k - 3] || m[k + 1] !== m[k - 2] || m[k + 2] !== m[k - 1];
     if (magNew) {
       // MPU → AK8963 axes, the inverse of m_x = m_ak_y, m_y = m_ak_x, m_z = −m_ak_z.
-      const ax = Math.round(m[k + 1] / mScale[0]);
-      const ay = Math.round(m[k] / mScale[1]);
-      const az = Math.round(-m[k + 2] / mScale[2]);
+      const ax = Math.round(m[k + 1] / mScale0);
+      const ay = Math.round(m[k] / mScale1);
+      const az = Math.round(-m[k + 2] / mScale2);
       magOverflow = Math.abs(ax) > AK_MAX || Math.abs(ay) > AK_MAX || Math.abs(az) > AK_MAX;
       f.mag[0] = clampAk(ax);
       f.mag[1] = clampAk(ay);
@@ -142,17 +155,22 @@ export function synthDumpChunks(trial: Trial, options: SynthDumpOptions, onChunk
     f.flags = flags;
     f.seq = i & 0xffff;
     f.tUs = tUsAbs >>> 0; // the u32 clock's wrap: an integer mod 2^32 (ToUint32), negative ones too
-    if (o > full) {
+    o += enc.encodeSampleInto(f, out, o);
+    if (o > full || i === n - 1) {
       onChunk(out.subarray(0, o));
       o = 0;
     }
-    o += enc.encodeDeviceFrameInto(f, out, o);
   }
-  if (o > 0) onChunk(out.subarray(0, o));
 }
 
+/** µT per AK8963 count in 16-bit mode at sensitivity adjustment `asa`. */
+function magScale(asa: number): number {
+  return MAG_RES_16BIT_UT * ((asa - 128) / 256 + 1);
+}
+
+/** `c` saturated to the AK8963's range, −0 as 0 (see {@link quantise}). */
 function clampAk(c: number): number {
-  return c > AK_MAX ? AK_MAX : c < -AK_MAX ? -AK_MAX : c;
+  return c > AK_MAX ? AK_MAX : c < -AK_MAX ? -AK_MAX : c === 0 ? 0 : c;
 }
 
 function resolve(

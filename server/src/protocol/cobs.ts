@@ -9,36 +9,21 @@ export function cobsMaxEncodedLength(n: number): number {
 }
 
 /**
- * Encodes `src[start, end)` into `dst` at `dstOffset` (no trailing 0x00); returns the bytes written.
- * `dst` must have room for {@link cobsMaxEncodedLength}.
+ * COBS-encodes in place the bytes at `buf[start + 1, end)`, at most 254 (one block, so no byte
+ * moves): each 0x00 becomes the distance to the next 0x00 (or to `end`) and `buf[start]` the
+ * distance to the first. Every packet the frame encoder writes is this short (MAX_PACKET),
+ * so it builds the packet where it goes on the wire and encodes it there, without a copy.
  */
-export function cobsEncodeInto(
-  src: Uint8Array,
-  dst: Uint8Array,
-  dstOffset = 0,
-  start = 0,
-  end = src.length,
-): number {
-  let codeIdx = dstOffset;
-  let o = dstOffset + 1;
-  for (let i = start; i < end; i++) {
-    const b = src[i];
-    // Every byte is stored where it goes; a 0x00 there is the next block's code slot, set when that block closes.
-    dst[o] = b;
-    if (b === 0) {
-      dst[codeIdx] = o - codeIdx;
-      codeIdx = o;
-    }
-    o++;
-    // A full block of 254 data bytes ends without an implied zero; start a new block
-    // unless the input ends here (then the final code closes it).
-    if (o - codeIdx === 0xff && i + 1 < end) {
-      dst[codeIdx] = 0xff;
-      codeIdx = o++;
+export function cobsEncodeBlockInPlace(buf: Uint8Array, start: number, end: number): void {
+  if (end - start > 0xff) throw new RangeError(`cobsEncodeBlockInPlace: ${end - start - 1} bytes do not fit in one block (254)`);
+  let code = start;
+  for (let i = start + 1; i < end; i++) {
+    if (buf[i] === 0) {
+      buf[code] = i - code;
+      code = i;
     }
   }
-  dst[codeIdx] = o - codeIdx;
-  return o - dstOffset;
+  buf[code] = end - code;
 }
 
 /**

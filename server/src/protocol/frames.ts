@@ -353,20 +353,29 @@ function putI16x3(p: Uint8Array, o: number, v: readonly number[], field: string)
 }
 
 /**
+ * Writes the payload of sample frame `f` into `out` at `at` and returns its length
+ * (SAMPLE_PAYLOAD_LENGTH): {@link buildDevicePayloadInto}'s sample case, small enough to be inlined
+ * where samples are encoded. Throws `IMU_ERR_BAD_VALUE` for a field out of its wire range.
+ */
+export function buildSamplePayloadInto(f: SampleFrame, out: Uint8Array, at = 0): number {
+  out[at] = FRAME_SAMPLE;
+  putU8(out, at + 1, f.flags, 'flags');
+  putU16(out, at + 2, f.seq, 'seq');
+  putU32(out, at + 4, f.tUs, 'tUs');
+  putI16x3(out, at + 8, f.acc, 'acc');
+  putI16x3(out, at + 14, f.gyr, 'gyr');
+  putI16x3(out, at + 20, f.mag, 'mag');
+  return SAMPLE_PAYLOAD_LENGTH;
+}
+
+/**
  * Writes the payload of device frame `f` into `out` at 0 and returns its length.
  * Throws `IMU_ERR_BAD_VALUE` for a field out of its wire range.
  */
 export function buildDevicePayloadInto(f: HostWrittenFrame, out: Uint8Array): number {
   switch (f.kind) {
     case 'sample':
-      out[0] = FRAME_SAMPLE;
-      putU8(out, 1, f.flags, 'flags');
-      putU16(out, 2, f.seq, 'seq');
-      putU32(out, 4, f.tUs, 'tUs');
-      putI16x3(out, 8, f.acc, 'acc');
-      putI16x3(out, 14, f.gyr, 'gyr');
-      putI16x3(out, 20, f.mag, 'mag');
-      return SAMPLE_PAYLOAD_LENGTH;
+      return buildSamplePayloadInto(f, out);
     case 'info':
       out[0] = FRAME_INFO;
       putU8(out, 1, f.protocol, 'protocol');
