@@ -133,7 +133,12 @@ export class UnitConverter {
   private readonly held: SampleFrame[] = [];
   private heldStart = 0;
   private heldCount = 0;
-  private readonly out: ImuSample = { seq: 0, tUs: 0, t: 0, dt: 0, gyr: [0, 0, 0], acc: [0, 0, 0], mag: null, flags: 0, clip: 0 };
+  /**
+   * The sample {@link push} hands on. `t` and `dt` start as NaN, a double: from 0 (a small integer)
+   * the object changed shape at its first time, and the next converter's, made from the same
+   * literal, started in the old shape, which deoptimised the conversion once more.
+   */
+  private readonly out: ImuSample = { seq: 0, tUs: 0, t: NaN, dt: NaN, gyr: [0, 0, 0], acc: [0, 0, 0], mag: null, flags: 0, clip: 0 };
 
   constructor(options: UnitConverterOptions = {}) {
     const o = { ...DEFAULT_UNIT_CONVERTER_OPTIONS, ...options };
@@ -326,7 +331,8 @@ export class UnitConverter {
       // AK8963 → MPU axes: x and y swapped, z flipped (docs/protocol.md).
       mag[0] = f.mag[1] * s[1];
       mag[1] = f.mag[0] * s[0];
-      mag[2] = -f.mag[2] * s[2];
+      // Negated after the product (the same bits): −count of a 0 count is −0, which deoptimised integer code.
+      mag[2] = -(f.mag[2] * s[2]);
     }
     if (!finite3(out.gyr) || !finite3(out.acc) || (mag !== null && !finite3(mag))) {
       this.counters.bad_values++;
