@@ -1,26 +1,48 @@
 /**
- * Worker thread of {@link evaluateTrialsParallel}: takes trials from the shared counter of its
- * {@link TrialWorkerData} until none is left, reads and scores each, and posts one message per
- * trial (`{ index, result }` or `{ index, error }`), then ends. Runs only as a worker (from dist/;
- * see trial-pool.ts).
+ * Worker thread of {@link evaluateTrialsParallel} (trial-pool.ts), in one of two roles. A reader
+ * takes trials from the shared counter until none is left, waiting while enough prepared trials
+ * are in flight, and posts each prepared trial (`{ index, prepared }` or `{ index, error }`), then
+ * ends. A scorer scores each prepared trial it is sent and posts `{ index, result }` or
+ * `{ index, error }`. Runs only as a worker (from dist/; see trial-pool.ts).
  */
 import { parentPort, workerData } from 'node:worker_threads';
-import { readTrial } from '../dataset/trial-reader.js';
-import { evaluateTrial } from './trial-evaluation.js';
-import type { TrialJobReply, TrialWorkerData } from './trial-pool.js';
+import { evaluatePrepared, prepareTrial, type PreparedTrial } from './trial-evaluation.js';
+import { POOL_IN_FLIGHT, POOL_NEXT, workerErrorInfo, type TrialJobReply, type TrialPrepared, type TrialWorkerData } from './trial-pool.js';
+
+/** Longest wait for a free slot before the counter is read again, ms (the pool may have given up meanwhile). */
+const WAIT_MS = 200;
 
 const port = parentPort;
 if (port === null) throw new Error('trial-worker.js runs only as a worker thread');
 const data = workerData as TrialWorkerData;
-const next = new Int32Array(data.next);
-for (let k = Atomics.add(next, 0, 1); k < data.order.length; k = Atomics.add(next, 0, 1)) {
-  const index = data.order[k];
-  let reply: TrialJobReply;
-  try {
-    reply = { index, result: evaluateTrial(readTrial(data.paths[index]), data.options) };
-  } catch (err) {
-    const e = err as Error & { code?: string; details?: unknown };
-    reply = { index, error: { message: e.message, code: e.code, details: e.details } };
+
+if (data.role === 'reader') {
+  const ctl = new Int32Array(data.control);
+  for (;;) {
+    let inFlight: number;
+    while ((inFlight = Atomics.load(ctl, POOL_IN_FLIGHT)) >= data.maxInFlight && Atomics.load(ctl, POOL_NEXT) < data.order.length) {
+      Atomics.wait(ctl, POOL_IN_FLIGHT, inFlight, WAIT_MS);
+    }
+    const k = Atomics.add(ctl, POOL_NEXT, 1);
+    if (k >= data.order.length) break;
+    const index = data.order[k];
+    Atomics.add(ctl, POOL_IN_FLIGHT, 1);
+    let m: TrialPrepared;
+    try {
+      m = { index, prepared: prepareTrial(data.paths[index], data.options) };
+    } catch (err) {
+      m = { index, error: workerErrorInfo(err) };
+    }
+    port.postMessage(m);
   }
-  port.postMessage(reply);
+} else {
+  port.on('message', (job: { index: number; prepared: PreparedTrial }) => {
+    let reply: TrialJobReply;
+    try {
+      reply = { index: job.index, result: evaluatePrepared(job.prepared, data.options) };
+    } catch (err) {
+      reply = { index: job.index, error: workerErrorInfo(err) };
+    }
+    port.postMessage(reply);
+  });
 }
