@@ -29,6 +29,18 @@ describe('MagDisturbanceDetector', () => {
     expect(d.reference.norm).toBeCloseTo(Math.hypot(20, 40), 6);
   });
 
+  it('matchesReference: a field within the norm and dip tolerances of the reference, none without one', () => {
+    const d = new MagDisturbanceDetector(CFG, dt);
+    const n = Math.hypot(20, 40), dip = Math.atan2(40, 20);
+    expect(d.matchesReference(n, dip)).toBe(false);
+    feed(d, 6, [0, 20, -40]);
+    expect(d.matchesReference(n, dip)).toBe(true);
+    expect(d.matchesReference(1.09 * n, dip)).toBe(true);
+    expect(d.matchesReference(1.11 * n, dip)).toBe(false);
+    expect(d.matchesReference(n, dip + 9 * DEG)).toBe(true);
+    expect(d.matchesReference(n, dip - 11 * DEG)).toBe(false);
+  });
+
   it('flags a norm or dip change, mutes for maxRejectionTime, then halves the gain', () => {
     const d = new MagDisturbanceDetector(CFG, dt);
     feed(d, 10, [0, 20, -40]);

@@ -150,6 +150,40 @@ describe('VqfFilter', () => {
     expect(run({ magHardIronTau: 0 })).toBeGreaterThan(5);
   });
 
+  it('magHardIronKeepSameFieldHeading: on trial 33 the fitted magnet leaves the field learnt at rest, and the heading is kept', () => {
+    // 33: the field is learnt at rest (unverified), then a magnet is attached to the sensor in the
+    // motion; its fit (27 µT) moves the offset beyond the norm tolerance while the fitted field is
+    // the one learnt at rest. Off, the heading start-up runs again from the first corrected samples.
+    const trial = readTrial(join(__dirname, '../../data/broad/33_disturbed_attached_magnet_2cm.csv.gz'));
+    const run = (keep: boolean): { total: number; restarts: number } => {
+      const f = new VqfFilter({ magHardIronKeepSameFieldHeading: keep });
+      const est = new Float64Array(4 * trial.length);
+      const g: Vec3 = [0, 0, 0], a: Vec3 = [0, 0, 0], m: Vec3 = [0, 0, 0];
+      const q: Quat = [1, 0, 0, 0];
+      let restarts = 0, lastInit = Infinity;
+      for (let i = 0; i < trial.length; i++) {
+        const k = 3 * i;
+        let changed = i === 0;
+        for (let c = 0; c < 3; c++) {
+          g[c] = trial.gyr[k + c];
+          a[c] = trial.acc[k + c];
+          m[c] = trial.mag[k + c];
+          if (i > 0 && trial.mag[k + c] !== trial.mag[k + c - 3]) changed = true;
+        }
+        f.update(g, a, changed ? m : null, i > 0 ? trial.t[i] - trial.t[i - 1] : 1 / trial.rateHz);
+        est.set(f.getQuat(q), 4 * i);
+        const kInit = f.getState().kMagInit; // 1/N of the start-up's running mean: a rise is a restart
+        if (kInit > lastInit) restarts++;
+        lastInit = kInit;
+      }
+      return { total: scoreTrial(est, trial, { sixD: false }).total_deg, restarts };
+    };
+    const keep = run(true), old = run(false);
+    expect(old.restarts).toBe(1);
+    expect(keep.restarts).toBe(0);
+    expect(keep.total).toBeLessThan(old.total - 0.3);
+  });
+
   it('gives 6D (mag null) and 9D from the same class: only 9D finds north', () => {
     const q0 = quatFromEulerZYX(90 * DEG, 10 * DEG, 5 * DEG);
     const f9 = new VqfFilter();

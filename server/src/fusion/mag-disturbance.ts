@@ -159,6 +159,13 @@ export class MagDisturbanceDetector {
     return this.x[REF_NORM] > 0 && this.x[VERIFY_T] >= this.x[NEW_FIRST_TIME];
   }
 
+  /** Whether a field of norm `norm` µT and dip `dip` rad matches the reference within the norm and dip tolerances (false without a reference). */
+  matchesReference(norm: number, dip: number): boolean {
+    const x = this.x;
+    const refNorm = x[REF_NORM];
+    return refNorm > 0 && Math.abs(norm - refNorm) < x[NORM_TH] * refNorm && Math.abs(dip - x[REF_DIP]) < x[DIP_TH];
+  }
+
   /** Learnt reference norm (µT, 0 = none yet) and dip (rad). */
   get reference(): { norm: number; dip: number } {
     return { norm: this.x[REF_NORM], dip: this.x[REF_DIP] };

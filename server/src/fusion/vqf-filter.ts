@@ -72,6 +72,7 @@ export interface VqfParams {
   magHardIronChangeTime: number;
   magHardIronMinSpread: number;
   magHardIronMinSpreadKnown: number;
+  magHardIronKeepSameFieldHeading: boolean;
 }
 
 const num = numberParam;
@@ -127,6 +128,7 @@ export const VQF_PARAMS_SPEC = defineParams<VqfParams>({
   magHardIronMinTime: num(5, 0, 60, 's', 'Hard-iron least time', 'least fitted time before a fit is accepted'),
   magHardIronMinSpread: num(0, 0, 1, '', 'Hard-iron least spread', 'least rotation spread (0…1, smallest eigenvalue of the fit per reading) before the first offset is accepted'),
   magHardIronMinSpreadKnown: num(0.05, 0, 1, '', 'Hard-iron least spread, heading known', 'the same while the field reference is verified (the heading is known and the gyro holds it): an offset appearing later waits until rotation excites every direction of it (0.05: the ridge)'),
+  magHardIronKeepSameFieldHeading: bool(false, 'Hard-iron: same field keeps heading', 'a new offset restarts the heading learnt from an unverified reference only when the fitted field differs from that reference beyond the norm or dip tolerance; off (the default) restarts it always (docs/fusion.md: better online, but the offline smoother then loses trial 33)'),
   magHardIronChangeTime: num(2, 0.1, 30, 's', 'Hard-iron change time', 'time the newest readings must contradict the fit before it starts again with no offset (a magnet removed)'),
 });
 
@@ -227,6 +229,7 @@ export class VqfFilter extends FilterBase<VqfParams> implements OrientationFilte
   private biasOn = true;
   private hardIronOn = true;
   private rejectOn = true;
+  private keepSameFieldHeading = false;
 
   constructor(params?: Partial<VqfParams>) {
     super('vqf', VQF_PARAMS_SPEC, params);
@@ -246,6 +249,7 @@ export class VqfFilter extends FilterBase<VqfParams> implements OrientationFilte
     this.biasOn = p.motionBiasEstEnabled || p.restBiasEstEnabled;
     this.hardIronOn = p.magHardIronTau > 0;
     this.rejectOn = p.magDistRejectionEnabled;
+    this.keepSameFieldHeading = p.magHardIronKeepSameFieldHeading;
     this.x[MAG_HOLD_TIME] = p.magHoldTime;
     this.x[TAU_MAG] = p.tauMag;
     this.x[MAG_NORM_TH] = p.magNormTh;
@@ -357,10 +361,13 @@ export class VqfFilter extends FilterBase<VqfParams> implements OrientationFilte
     // what the raw field is again once the magnet is gone.
     const th = this.x[MAG_NORM_TH];
     if (hi.hasAccepted && dx * dx + dy * dy + dz * dz > th * th * hn * hn) {
-      // Heading learnt from an unverified reference came from the uncorrected field: learn it anew.
-      if (!this.magDetector.verified) this.x[K_MAG_INIT] = 1;
       const sinDip = h[2] / hn;
-      this.magDetector.setReference(hn, -Math.asin(sinDip > 1 ? 1 : sinDip < -1 ? -1 : sinDip));
+      const dip = -Math.asin(sinDip > 1 ? 1 : sinDip < -1 ? -1 : sinDip);
+      // Heading learnt from an unverified reference came from the uncorrected field: learn it anew,
+      // unless the fitted field is that same field by the detector's tolerances (then the offset is
+      // small against the field, and an early fit's error would enter the heading at full gain).
+      if (!this.magDetector.verified && !(this.keepSameFieldHeading === true && this.magDetector.matchesReference(hn, dip))) this.x[K_MAG_INIT] = 1;
+      this.magDetector.setReference(hn, dip);
     }
   }
 
