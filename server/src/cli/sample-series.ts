@@ -7,6 +7,7 @@ import { readTrial, type Trial } from '../dataset/trial-reader.js';
 import { DeviceSession, type SessionCounters } from '../pipeline/device-session.js';
 import { ClipGuard, DEFAULT_CLIP_POLICY, type ClipPolicy } from '../pipeline/clip-guard.js';
 import { createFilter } from '../fusion/filter-registry.js';
+import type { OrientationFilter } from '../fusion/orientation-filter.js';
 import { smoothOffline } from '../fusion/offline-smoother.js';
 
 /** n samples, SI units, sensor frame; `mag` is NaN where no new magnetometer sample came. */
@@ -129,15 +130,23 @@ export interface FilterRun {
 
 /** Runs `filter` (registry name) over the series; `onProgress(i)` every 1000 samples. */
 export function runFilter(s: SampleSeries, opts: { filter: string; useMag: boolean; params?: object; clipPolicy?: ClipPolicy }, onProgress?: (i: number) => void): FilterRun {
-  const f = createFilter(opts.filter, opts.params);
-  const quats = new Float64Array(4 * s.n);
-  const rates = new Float64Array(3 * s.n);
+  const run: FilterRun = { quats: new Float64Array(4 * s.n), rates: new Float64Array(3 * s.n) };
+  filterLoop(createFilter(opts.filter, opts.params), new ClipGuard(opts.clipPolicy ?? DEFAULT_CLIP_POLICY), s, opts.useMag, run, onProgress ?? null);
+  return run;
+}
+
+/**
+ * The loop of {@link runFilter}, a function of its own: the same argument shapes on every call and
+ * nothing after the loop, so the code V8 compiles for the running loop stays valid when it ends
+ * (the result object built after it, never seen while the loop ran, deoptimised it at the end of
+ * every trial). */
+function filterLoop(f: OrientationFilter, guard: ClipGuard, s: SampleSeries, useMag: boolean, run: FilterRun, onProgress: ((i: number) => void) | null): void {
+  const { quats, rates } = run;
   const g: Vec3 = [0, 0, 0];
   const a: Vec3 = [0, 0, 0];
   const m: Vec3 = [0, 0, 0];
   const q: Quat = [1, 0, 0, 0];
   const r: Vec3 = [0, 0, 0];
-  const guard = new ClipGuard(opts.clipPolicy ?? DEFAULT_CLIP_POLICY);
   for (let i = 0; i < s.n; i++) {
     const k = 3 * i;
     for (let c = 0; c < 3; c++) {
@@ -145,7 +154,7 @@ export function runFilter(s: SampleSeries, opts: { filter: string; useMag: boole
       a[c] = s.acc[k + c];
       m[c] = s.mag[k + c];
     }
-    guard.update(f, g, a, opts.useMag && !Number.isNaN(m[0]) ? m : null, s.dt[i], s.clip[i]);
+    guard.update(f, g, a, useMag && !Number.isNaN(m[0]) ? m : null, s.dt[i], s.clip[i]);
     f.getQuat(q);
     f.getRate(r);
     const k4 = 4 * i;
@@ -156,9 +165,8 @@ export function runFilter(s: SampleSeries, opts: { filter: string; useMag: boole
     rates[k] = r[0];
     rates[k + 1] = r[1];
     rates[k + 2] = r[2];
-    if (onProgress && i % 1000 === 0) onProgress(i);
+    if (onProgress !== null && i % 1000 === 0) onProgress(i);
   }
-  return { quats, rates };
 }
 
 /** The magnetometer held between new samples (smoothers want a value on every row); NaN before the first. */

@@ -68,16 +68,23 @@ export class RestDetector {
     k[MAX_BIAS] = cfg.maxBias;
   }
 
+  // Both updates are straight-line: every access and comparison runs on every sample, and the
+  // branches only pick between values already computed. A branch first taken late (the first rest
+  // after a minute of motion) would otherwise hold accesses without type feedback, which deoptimise
+  // the VQF's update they are inlined into; it then runs unoptimised for hundreds of samples.
+
   /** Feeds one gyro sample, rad/s. */
   updateGyr(gyr: Readonly<Vec3>): void {
     const lp = this.gyrLp;
     this.gyrFilter.step3(gyr, lp);
     const dx = gyr[0] - lp[0], dy = gyr[1] - lp[1], dz = gyr[2] - lp[2];
-    const m = this.k[MAX_BIAS];
-    if (dx * dx + dy * dy + dz * dz >= this.k[TH_GYR2] || Math.abs(lp[0]) > m || Math.abs(lp[1]) > m || Math.abs(lp[2]) > m) {
-      this.k[REST_T] = 0;
-      this.rest = false;
-    }
+    const k = this.k;
+    const steady = dx * dx + dy * dy + dz * dz < k[TH_GYR2];
+    const small = Math.max(Math.abs(lp[0]), Math.abs(lp[1]), Math.abs(lp[2])) <= k[MAX_BIAS];
+    const quiet = steady && small;
+    const was = this.rest;
+    k[REST_T] *= quiet ? 1 : 0;
+    this.rest = was && quiet;
   }
 
   /** Feeds one accelerometer sample, m/s², taken `dt` s after the previous one. */
@@ -86,13 +93,12 @@ export class RestDetector {
     this.accFilter.step3(acc, lp);
     const dx = acc[0] - lp[0], dy = acc[1] - lp[1], dz = acc[2] - lp[2];
     const k = this.k;
-    if (dx * dx + dy * dy + dz * dz >= k[TH_ACC2]) {
-      k[REST_T] = 0;
-      this.rest = false;
-    } else {
-      k[REST_T] += dt;
-      if (k[REST_T] >= k[MIN_T]) this.rest = true;
-    }
+    const quiet = dx * dx + dy * dy + dz * dz < k[TH_ACC2];
+    const t = (k[REST_T] + dt) * (quiet ? 1 : 0);
+    k[REST_T] = t;
+    const long = t >= k[MIN_T];
+    const was = this.rest;
+    this.rest = quiet && (long || was);
   }
 
   reset(): void {

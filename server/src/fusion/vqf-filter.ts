@@ -479,10 +479,13 @@ export class VqfFilter extends FilterBase<VqfParams> implements OrientationFilte
     if (dis > Math.PI) dis -= 2 * Math.PI;
     else if (dis <= -Math.PI) dis += 2 * Math.PI;
     // Fast start: the N-th mag sample gets at least gain 1/N (a running mean) until τ_mag is reached.
-    if (this.x[K_MAG_INIT] !== 0) {
-      if (k < this.x[K_MAG_INIT]) k = this.x[K_MAG_INIT];
-      this.x[K_MAG_INIT] = this.x[K_MAG_INIT] / (this.x[K_MAG_INIT] + 1);
-      if (this.x[K_MAG_INIT] * this.x[TAU_MAG] < this.x[MAG_DT]) this.x[K_MAG_INIT] = 0;
+    // Branches that pick values, not accesses: the end of the start-up comes once, late, and an
+    // access first run then would lack type feedback and deoptimise this function.
+    const kInit = this.x[K_MAG_INIT];
+    if (kInit !== 0) {
+      k = k < kInit ? kInit : k;
+      const next = kInit / (kInit + 1);
+      this.x[K_MAG_INIT] = next * this.x[TAU_MAG] < this.x[MAG_DT] ? 0 : next;
     }
     let delta = this.x[DELTA] + k * dis;
     if (delta > Math.PI) delta -= 2 * Math.PI;
