@@ -3,6 +3,8 @@ import { join } from 'node:path';
 import { VqfFilter, DEFAULT_VQF_PARAMS } from '../../server/src/fusion/vqf-filter.js';
 import { readTrial } from '../../server/src/dataset/trial-reader.js';
 import { scoreTrial } from '../../server/src/dataset/broad-metric.js';
+import { augmentTrial } from '../../server/src/dataset/augment.js';
+import { runFilter, seriesFromTrial } from '../../server/src/cli/sample-series.js';
 import { ImuError } from '../../server/src/errors.js';
 import {
   quatIntegrateGyro, quatRotateInverse, quatAngleBetween, quatFromEulerZYX, quatToEulerZYX, quatMultiply, quatConjugate,
@@ -182,6 +184,19 @@ describe('VqfFilter', () => {
     expect(old.restarts).toBe(1);
     expect(keep.restarts).toBe(0);
     expect(keep.total).toBeLessThan(old.total - 0.3);
+  });
+
+  it('magHardIronKeepSameFieldHeading: what a magnet attached at rest pulled the heading by is undone once its fit shows the same field', () => {
+    // Trial 05 with 20 µT appearing 5 s before the first motion: the field learnt before it is
+    // unverified, the disturbed field moves the heading at reduced gain until the fit; off, the
+    // heading start-up runs again, on, only the disturbed field's pull is taken back.
+    const base = readTrial(join(__dirname, '../../data/broad/05_undisturbed_slow_rotation_with_breaks_B.csv.gz'));
+    const from = (base.movement.indexOf(1) - Math.round(5 * base.rateHz)) / base.length;
+    const trial = augmentTrial(base, { kind: 'offset', name: 'offset20-before-motion', offsetUt: 20, fromFraction: from });
+    const s = seriesFromTrial(trial);
+    const total = (keep: boolean): number => scoreTrial(runFilter(s, { filter: 'vqf', useMag: true, params: { magHardIronKeepSameFieldHeading: keep } }).quats, trial, { sixD: false }).total_deg;
+    expect(total(false)).toBeGreaterThan(5);
+    expect(total(true)).toBeLessThan(2.5);
   });
 
   it('gives 6D (mag null) and 9D from the same class: only 9D finds north', () => {

@@ -159,6 +159,11 @@ export class MagDisturbanceDetector {
     return this.x[REF_NORM] > 0 && this.x[VERIFY_T] >= this.x[NEW_FIRST_TIME];
   }
 
+  /** Whether a reference has been learnt. */
+  get hasReference(): boolean {
+    return this.x[REF_NORM] > 0;
+  }
+
   /** Whether a field of norm `norm` µT and dip `dip` rad matches the reference within the norm and dip tolerances (false without a reference). */
   matchesReference(norm: number, dip: number): boolean {
     const x = this.x;

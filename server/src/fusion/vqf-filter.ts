@@ -128,7 +128,7 @@ export const VQF_PARAMS_SPEC = defineParams<VqfParams>({
   magHardIronMinTime: num(5, 0, 60, 's', 'Hard-iron least time', 'least fitted time before a fit is accepted'),
   magHardIronMinSpread: num(0, 0, 1, '', 'Hard-iron least spread', 'least rotation spread (0…1, smallest eigenvalue of the fit per reading) before the first offset is accepted'),
   magHardIronMinSpreadKnown: num(0.05, 0, 1, '', 'Hard-iron least spread, heading known', 'the same while the field reference is verified (the heading is known and the gyro holds it): an offset appearing later waits until rotation excites every direction of it (0.05: the ridge)'),
-  magHardIronKeepSameFieldHeading: bool(false, 'Hard-iron: same field keeps heading', 'a new offset restarts the heading learnt from an unverified reference only when the fitted field differs from that reference beyond the norm or dip tolerance; off (the default) restarts it always (docs/fusion.md: better online, but the offline smoother then loses trial 33)'),
+  magHardIronKeepSameFieldHeading: bool(false, 'Hard-iron: same field keeps heading', 'a new offset restarts the heading learnt from an unverified reference only when the fitted field differs from that reference beyond the norm or dip tolerance; otherwise only what the field moved the heading by while judged disturbed is undone. Off (the default) restarts it always (docs/fusion.md: better online, but the offline smoother then loses trial 33)'),
   magHardIronChangeTime: num(2, 0.1, 30, 's', 'Hard-iron change time', 'time the newest readings must contradict the fit before it starts again with no offset (a magnet removed)'),
 });
 
@@ -183,6 +183,8 @@ export interface VqfState {
   /** Last reading fed to the hard-iron fit, µT (null: none), and the time since, s. */
   hardIronLast?: (number | null)[];
   sinceHardIron?: number | null;
+  /** Heading correction taken from fields judged disturbed against the current reference, rad (magHardIronKeepSameFieldHeading). */
+  disturbedPull?: number;
 }
 
 const DEG = Math.PI / 180;
@@ -199,7 +201,7 @@ const HARD_IRON_MIN_PERIOD = 0.019;
 // (the hard-iron path) then run unoptimised for thousands of samples, boxing every double. A field
 // written rarely (the hard-iron fits seen) is taken for a constant until its next write deoptimises.
 const DT = 0, MAG_DT = 1, SINCE_MAG = 2, K_MAG = 3, DELTA = 4, K_MAG_INIT = 5, DELTA_COS = 6, DELTA_SIN = 7;
-const HELD_MAG_AGE = 8, SINCE_HARD_IRON = 9, MAG_HOLD_TIME = 10, TAU_MAG = 11, MAG_NORM_TH = 12, HARD_IRON_SEEN = 13, SLOTS = 14;
+const HELD_MAG_AGE = 8, SINCE_HARD_IRON = 9, MAG_HOLD_TIME = 10, TAU_MAG = 11, MAG_NORM_TH = 12, HARD_IRON_SEEN = 13, DISTURBED_PULL = 14, SLOTS = 15;
 
 export class VqfFilter extends FilterBase<VqfParams> implements OrientationFilter {
   readonly usesMag = true;
@@ -268,6 +270,7 @@ export class VqfFilter extends FilterBase<VqfParams> implements OrientationFilte
     x[DELTA_SIN] = 0;
     x[HELD_MAG_AGE] = Number.MAX_VALUE;
     x[SINCE_HARD_IRON] = Infinity;
+    x[DISTURBED_PULL] = 0;
   }
 
   /** Processes one sample; see {@link OrientationFilter.update}. A non-positive or non-finite `dt` skips it. */
@@ -363,10 +366,22 @@ export class VqfFilter extends FilterBase<VqfParams> implements OrientationFilte
     if (hi.hasAccepted && dx * dx + dy * dy + dz * dz > th * th * hn * hn) {
       const sinDip = h[2] / hn;
       const dip = -Math.asin(sinDip > 1 ? 1 : sinDip < -1 ? -1 : sinDip);
-      // Heading learnt from an unverified reference came from the uncorrected field: learn it anew,
-      // unless the fitted field is that same field by the detector's tolerances (then the offset is
-      // small against the field, and an early fit's error would enter the heading at full gain).
-      if (!this.magDetector.verified && !(this.keepSameFieldHeading === true && this.magDetector.matchesReference(hn, dip))) this.x[K_MAG_INIT] = 1;
+      // Heading learnt from an unverified reference came from the uncorrected field: learn it anew.
+      // With keepSameFieldHeading, not if the fitted field is that reference's field (by the
+      // detector's tolerances): the heading learnt from it stands, and only what the field moved it
+      // by while judged disturbed (the magnet's doing, now explained by the offset) is undone.
+      if (!this.magDetector.verified) {
+        if (this.keepSameFieldHeading === true && this.magDetector.matchesReference(hn, dip)) {
+          let d = this.x[DELTA] - this.x[DISTURBED_PULL];
+          d = Math.atan2(Math.sin(d), Math.cos(d));
+          this.x[DELTA] = d;
+          this.x[DELTA_COS] = Math.cos(0.5 * d);
+          this.x[DELTA_SIN] = Math.sin(0.5 * d);
+        } else {
+          this.x[K_MAG_INIT] = 1;
+        }
+      }
+      this.x[DISTURBED_PULL] = 0;
       this.magDetector.setReference(hn, dip);
     }
   }
@@ -487,6 +502,8 @@ export class VqfFilter extends FilterBase<VqfParams> implements OrientationFilte
       const next = kInit / (kInit + 1);
       this.x[K_MAG_INIT] = next * this.x[TAU_MAG] < this.x[MAG_DT] ? 0 : next;
     }
+    // What a field judged disturbed moves δ by, kept to be undone if a fit shows it was the reference's field plus a magnet.
+    if (this.keepSameFieldHeading === true && this.magDetector.disturbed === true && this.magDetector.hasReference === true) this.x[DISTURBED_PULL] += k * dis;
     let delta = this.x[DELTA] + k * dis;
     if (delta > Math.PI) delta -= 2 * Math.PI;
     else if (delta <= -Math.PI) delta += 2 * Math.PI;
@@ -612,6 +629,7 @@ export class VqfFilter extends FilterBase<VqfParams> implements OrientationFilte
       hardIronApplied: [...this.hardIronApplied],
       hardIronLast: this.lastRawMag.map((v) => (Number.isNaN(v) ? null : v)),
       sinceHardIron: Number.isFinite(this.x[SINCE_HARD_IRON]) ? this.x[SINCE_HARD_IRON] : null,
+      disturbedPull: this.x[DISTURBED_PULL],
     };
   }
 
@@ -634,6 +652,7 @@ export class VqfFilter extends FilterBase<VqfParams> implements OrientationFilte
       this.lastRawMag[i] = typeof v === 'number' ? v : NaN;
     }
     this.x[SINCE_HARD_IRON] = Number.isFinite(s.sinceHardIron) ? (s.sinceHardIron as number) : Infinity;
+    this.x[DISTURBED_PULL] = Number.isFinite(s.disturbedPull) ? (s.disturbedPull as number) : 0;
     for (let i = 0; i < 4; i++) {
       this.gyrQuat[i] = s.gyrQuat[i];
       this.accQuat[i] = s.accQuat[i];
