@@ -214,30 +214,33 @@ export function emptySampleFrame(): SampleFrame {
   return { kind: 'sample', flags: 0, seq: 0, tUs: 0, acc: [0, 0, 0], gyr: [0, 0, 0], mag: [0, 0, 0] };
 }
 
+/** {@link parseDevicePayload}'s sample case: payload `p[0, len)` (type 0x01) into `f`, returned, or the error code. */
+function parseSamplePayload(p: Uint8Array, len: number, f: SampleFrame): SampleFrame | ImuErrorCode {
+  if (len !== SAMPLE_PAYLOAD_LENGTH) return 'IMU_ERR_BAD_LENGTH';
+  f.flags = p[1];
+  f.seq = u16(p, 2);
+  f.tUs = u32(p, 4);
+  const acc = f.acc, gyr = f.gyr, mag = f.mag;
+  acc[0] = i16(p, 8);
+  acc[1] = i16(p, 10);
+  acc[2] = i16(p, 12);
+  gyr[0] = i16(p, 14);
+  gyr[1] = i16(p, 16);
+  gyr[2] = i16(p, 18);
+  mag[0] = i16(p, 20);
+  mag[1] = i16(p, 22);
+  mag[2] = i16(p, 24);
+  return f;
+}
+
 /**
  * Parses device→host payload `p[0, len)` (type byte first). A sample frame is written into
  * `sample` when given (and that object returned: no allocation per sample), else into a new one.
  */
 export function parseDevicePayload(p: Uint8Array, len: number, sample?: SampleFrame): DeviceFrame | ImuErrorCode {
   switch (p[0]) {
-    case FRAME_SAMPLE: {
-      if (len !== SAMPLE_PAYLOAD_LENGTH) return 'IMU_ERR_BAD_LENGTH';
-      const f = sample ?? emptySampleFrame();
-      f.flags = p[1];
-      f.seq = u16(p, 2);
-      f.tUs = u32(p, 4);
-      const acc = f.acc, gyr = f.gyr, mag = f.mag;
-      acc[0] = i16(p, 8);
-      acc[1] = i16(p, 10);
-      acc[2] = i16(p, 12);
-      gyr[0] = i16(p, 14);
-      gyr[1] = i16(p, 16);
-      gyr[2] = i16(p, 18);
-      mag[0] = i16(p, 20);
-      mag[1] = i16(p, 22);
-      mag[2] = i16(p, 24);
-      return f;
-    }
+    case FRAME_SAMPLE:
+      return parseSamplePayload(p, len, sample ?? emptySampleFrame());
     case FRAME_INFO:
       if (len >= INFO_FIXED_PREFIX && !SUPPORTED_PROTOCOLS.includes(p[1])) {
         return { kind: 'info_unknown', protocol: p[1], fw: [p[2], p[3], p[4]], length: len };
@@ -294,7 +297,8 @@ export function parseCommandPayload(p: Uint8Array, len: number): HostCommand | I
  */
 export function reusingDevicePayloadParser(): PayloadParser<DeviceFrame> {
   const sample = emptySampleFrame();
-  return (p, len) => parseDevicePayload(p, len, sample);
+  // A sample frame straight to its parser: every other frame of a stream is one.
+  return (p, len) => (p[0] === FRAME_SAMPLE ? parseSamplePayload(p, len, sample) : parseDevicePayload(p, len, sample));
 }
 
 /** Command type byte of a host command. */
@@ -344,27 +348,32 @@ function putU8(p: Uint8Array, o: number, v: number, field: string, index?: numbe
   p[o] = v;
 }
 
-/** Three i16 counts (written out: this runs for every sample a dump synthesises). */
-function putI16x3(p: Uint8Array, o: number, v: readonly number[], field: string): void {
-  if (v.length !== 3) throw new ImuError('IMU_ERR_BAD_VALUE', `field '${field}' must have 3 elements`, { field });
-  putI16(p, o, v[0], field, 0);
-  putI16(p, o + 2, v[1], field, 1);
-  putI16(p, o + 4, v[2], field, 2);
-}
-
 /**
  * Writes the payload of sample frame `f` into `out` at `at` and returns its length
  * (SAMPLE_PAYLOAD_LENGTH): {@link buildDevicePayloadInto}'s sample case, small enough to be inlined
  * where samples are encoded. Throws `IMU_ERR_BAD_VALUE` for a field out of its wire range.
  */
 export function buildSamplePayloadInto(f: SampleFrame, out: Uint8Array, at = 0): number {
+  // The nine counts written out (not three calls of a helper for three): this runs for every
+  // sample a dump synthesises, and calls past the inlining budget stay calls.
+  const acc = f.acc, gyr = f.gyr, mag = f.mag;
+  if (acc.length !== 3 || gyr.length !== 3 || mag.length !== 3) {
+    const field = acc.length !== 3 ? 'acc' : gyr.length !== 3 ? 'gyr' : 'mag';
+    throw new ImuError('IMU_ERR_BAD_VALUE', `field '${field}' must have 3 elements`, { field });
+  }
   out[at] = FRAME_SAMPLE;
   putU8(out, at + 1, f.flags, 'flags');
   putU16(out, at + 2, f.seq, 'seq');
   putU32(out, at + 4, f.tUs, 'tUs');
-  putI16x3(out, at + 8, f.acc, 'acc');
-  putI16x3(out, at + 14, f.gyr, 'gyr');
-  putI16x3(out, at + 20, f.mag, 'mag');
+  putI16(out, at + 8, acc[0], 'acc', 0);
+  putI16(out, at + 10, acc[1], 'acc', 1);
+  putI16(out, at + 12, acc[2], 'acc', 2);
+  putI16(out, at + 14, gyr[0], 'gyr', 0);
+  putI16(out, at + 16, gyr[1], 'gyr', 1);
+  putI16(out, at + 18, gyr[2], 'gyr', 2);
+  putI16(out, at + 20, mag[0], 'mag', 0);
+  putI16(out, at + 22, mag[1], 'mag', 1);
+  putI16(out, at + 24, mag[2], 'mag', 2);
   return SAMPLE_PAYLOAD_LENGTH;
 }
 
