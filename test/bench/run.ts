@@ -71,7 +71,7 @@ function benchEvalStages(files: string[]): void {
     let trial!: Trial, series!: SampleSeries, quats!: Float64Array, raw!: Buffer;
     const times: number[] = [cpuMs(() => void (raw = gunzip(readFileSync(f)))), cpuMs(() => void (trial = parseTrial(raw, f)))];
     // Synthesised as eval does it (4 KiB pieces, which eval decodes as they come); the decode stage reads the whole dump, made untimed.
-    times.push(cpuMs(() => synthDumpChunks(trial, {}, () => undefined)));
+    times.push(cpuMs(() => synthDumpChunks(trial, {}, { push: () => undefined })));
     const dump = synthDump(trial);
     times.push(
       cpuMs(() => void (series = seriesFromDump(dump))),

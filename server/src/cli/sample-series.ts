@@ -4,6 +4,7 @@ import { ImuError } from '../errors.js';
 import type { Quat } from '../math/quat.js';
 import type { Vec3 } from '../math/vec3.js';
 import { readTrial, type Trial } from '../dataset/trial-reader.js';
+import type { ChunkSink } from '../dataset/synth-dump.js';
 import { DeviceSession, type SessionCounters } from '../pipeline/device-session.js';
 import { ClipGuard, DEFAULT_CLIP_POLICY, type ClipPolicy } from '../pipeline/clip-guard.js';
 import { createFilter } from '../fusion/filter-registry.js';
@@ -57,17 +58,17 @@ export function seriesFromDump(buf: Uint8Array): SampleSeries {
 export function seriesAndCountersFromDump(buf: Uint8Array): { series: SampleSeries; counters: SessionCounters } {
   // In reads of a serial port's size: the stream detector probes each chunk both ways until it knows.
   // A sample frame is ~30 wire bytes, so the capacity rarely regrows.
-  return seriesFromChunks((push) => {
-    for (let i = 0; i < buf.length; i += DUMP_CHUNK) push(buf.subarray(i, Math.min(buf.length, i + DUMP_CHUNK)));
+  return seriesFromChunks((sink) => {
+    for (let i = 0; i < buf.length; i += DUMP_CHUNK) sink.push(buf.subarray(i, Math.min(buf.length, i + DUMP_CHUNK)));
   }, Math.ceil(buf.length / 30));
 }
 
 /**
- * The bytes `feed` pushes (in order, each chunk read during the call only), decoded as the live
+ * The bytes `feed` pushes into its sink (in order, each chunk read during the call only), decoded as the live
  * bridge decodes them, as a series with the session's counters; `capacity` samples are room made
  * up front (it grows by doubling).
  */
-export function seriesFromChunks(feed: (push: (chunk: Uint8Array) => void) => void, capacity: number): { series: SampleSeries; counters: SessionCounters } {
+export function seriesFromChunks(feed: (sink: ChunkSink) => void, capacity: number): { series: SampleSeries; counters: SessionCounters } {
   let s = alloc(Math.max(16, capacity));
   let n = 0;
   const session = new DeviceSession({
@@ -93,7 +94,7 @@ export function seriesFromChunks(feed: (push: (chunk: Uint8Array) => void) => vo
     text: () => undefined,
     kind: () => undefined,
   });
-  feed((chunk) => session.push(chunk));
+  feed(session);
   return { series: n === s.n ? s : grow(s, n), counters: session.counters() };
 }
 

@@ -45,7 +45,7 @@ export interface EvalOptions {
 /** The trial as the filter gets it under `feed` (device: at `ranges`); throws when the dump does not decode to one sample per row. */
 export function trialSeries(trial: Trial, feed: TrialFeed = 'device', ranges: EvalOptions['ranges'] = {}): SampleSeries {
   // The device feed is decoded as it is synthesised, a serial read at a time: no whole dump is held.
-  return feed === 'csv' ? seriesFromTrial(trial) : wholeTrial(seriesFromChunks((push) => synthDumpChunks(trial, ranges, push), trial.length).series, trial);
+  return feed === 'csv' ? seriesFromTrial(trial) : wholeTrial(seriesFromChunks((sink) => synthDumpChunks(trial, ranges, sink), trial.length).series, trial);
 }
 
 /** `series` decoded from `trial`'s dump; throws when it is not one sample per row. */

@@ -30,20 +30,52 @@ export function scoreQuats(
 ): ErrorScore {
   const n = mask.length;
   if (est.length < 4 * n || ref.length < 4 * n) throw new RangeError('scoreQuats: est and ref need 4 values per mask row');
+  const r = sums;
   // Pass 1 (6D only): circular mean of the signed heading error.
   let offset = 0;
   if (opts.sixD) {
-    let s = 0;
-    let c = 0;
-    for (let i = 0; i < n; i++) {
-      const e = errorQuat(est, ref, mask, i);
-      if (e === null) continue;
+    sumHeadingVectors(est, ref, mask, n, r);
+    offset = r[0] === 0 && r[1] === 0 ? 0 : Math.atan2(r[0], r[1]);
+  }
+  sumSquaredErrors(est, ref, mask, n, offset, r);
+  const count = r[3];
+  const rms = (v: number): number => (count > 0 ? Math.sqrt(v / count) * DEG : NaN);
+  return {
+    total_deg: rms(r[0]),
+    heading_deg: rms(r[1]),
+    inclination_deg: rms(r[2]),
+    n: count,
+    headingOffset_deg: offset * DEG,
+  };
+}
+
+/**
+ * The loops' results: each loop is a function of its own that stores its sums here on every row.
+ * A loop runs long enough to be compiled while it runs (on the stack), and code after it had no
+ * type feedback then, which deoptimised the scoring at the end of every trial.
+ */
+const sums = new Float64Array(4);
+
+/** Sums of sin and cos of the signed heading error over the scored rows, into `r[0]`, `r[1]`. */
+function sumHeadingVectors(est: Float64Array, ref: Float64Array, mask: Uint8Array, n: number, r: Float64Array): void {
+  let s = 0;
+  let c = 0;
+  r[0] = s;
+  r[1] = c;
+  for (let i = 0; i < n; i++) {
+    const e = errorQuat(est, ref, mask, i);
+    if (e !== null) {
       const h = 2 * Math.atan2(e[3], e[0]); // e[0] ≥ 0, so h ∈ (−π, π]
       s += Math.sin(h);
       c += Math.cos(h);
     }
-    offset = s === 0 && c === 0 ? 0 : Math.atan2(s, c);
+    r[0] = s;
+    r[1] = c;
   }
+}
+
+/** Sums of squared total, heading and inclination errors (rad²) after removing heading `offset`, and their count, into `r[0..3]`. */
+function sumSquaredErrors(est: Float64Array, ref: Float64Array, mask: Uint8Array, n: number, offset: number, r: Float64Array): void {
   // Removing heading offset δ from est: e' = Rz(−δ) ⊗ e.
   const cw = Math.cos(offset / 2);
   const sz = -Math.sin(offset / 2);
@@ -51,27 +83,25 @@ export function scoreQuats(
   let sumH = 0;
   let sumI = 0;
   let count = 0;
+  r.fill(0);
   for (let i = 0; i < n; i++) {
     const e = errorQuat(est, ref, mask, i);
-    if (e === null) continue;
-    const w = cw * e[0] - sz * e[3];
-    const z = cw * e[3] + sz * e[0];
-    const total = 2 * Math.acos(clampUnit(Math.abs(w)));
-    const heading = 2 * Math.atan2(Math.abs(z), Math.abs(w));
-    const incl = 2 * Math.acos(clampUnit(Math.sqrt(w * w + z * z)));
-    sumT += total * total;
-    sumH += heading * heading;
-    sumI += incl * incl;
-    count++;
+    if (e !== null) {
+      const w = cw * e[0] - sz * e[3];
+      const z = cw * e[3] + sz * e[0];
+      const total = 2 * Math.acos(clampUnit(Math.abs(w)));
+      const heading = 2 * Math.atan2(Math.abs(z), Math.abs(w));
+      const incl = 2 * Math.acos(clampUnit(Math.sqrt(w * w + z * z)));
+      sumT += total * total;
+      sumH += heading * heading;
+      sumI += incl * incl;
+      count++;
+    }
+    r[0] = sumT;
+    r[1] = sumH;
+    r[2] = sumI;
+    r[3] = count;
   }
-  const rms = (v: number): number => (count > 0 ? Math.sqrt(v / count) * DEG : NaN);
-  return {
-    total_deg: rms(sumT),
-    heading_deg: rms(sumH),
-    inclination_deg: rms(sumI),
-    n: count,
-    headingOffset_deg: offset * DEG,
-  };
 }
 
 const scratch: [number, number, number, number] = [1, 0, 0, 0];

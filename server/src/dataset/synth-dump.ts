@@ -85,8 +85,18 @@ export function synthInfoFrame(trial: Trial, options: SynthDumpOptions = {}): In
 /** Synthesises the raw dump of `trial` (see the file header). */
 export function synthDump(trial: Trial, options: SynthDumpOptions = {}): Buffer {
   const parts: Buffer[] = [];
-  synthDumpChunks(trial, options, (bytes) => parts.push(Buffer.from(bytes)));
+  synthDumpChunks(trial, options, { push: (bytes) => void parts.push(Buffer.from(bytes)) });
   return Buffer.concat(parts);
+}
+
+/**
+ * What takes a dump's pieces: an object with a method (a `DeviceSession`, say) rather than a
+ * function, because a function made per call (a closure per trial) is a new call target for the
+ * compiled loop each time, which deoptimised it.
+ */
+export interface ChunkSink {
+  /** A piece of the dump; `bytes` is valid only during the call. */
+  push(bytes: Uint8Array): void;
 }
 
 /** Bytes {@link synthDumpChunks} hands on at most at a time: a serial read's size. */
@@ -94,18 +104,18 @@ const SYNTH_CHUNK_BYTES = 4096;
 
 /**
  * The dump {@link synthDump} gives, in pieces of at most SYNTH_CHUNK_BYTES, each ending where a
- * frame ends, to `onChunk` (one reused buffer: valid only during the call). A consumer that
+ * frame ends, to `sink.push` (one reused buffer: valid only during the call). A consumer that
  * decodes as it goes (eval) never holds the whole dump.
  */
-export function synthDumpChunks(trial: Trial, options: SynthDumpOptions, onChunk: (bytes: Uint8Array) => void): void {
+export function synthDumpChunks(trial: Trial, options: SynthDumpOptions, sink: ChunkSink): void {
   const info = synthInfoFrame(trial, options);
   const out = new Uint8Array(SYNTH_CHUNK_BYTES);
   const enc = new FrameEncoder();
   let o = 0;
   out[o++] = 0x00; // the firmware's start-up flush of a half frame at the host
   o += enc.encodeDeviceFrameInto(info, out, o);
-  if (trial.length === 0) onChunk(out.subarray(0, o));
-  else synthRows(trial, info, enc, out, o, onChunk);
+  if (trial.length === 0) sink.push(out.subarray(0, o));
+  else synthRows(trial, info, enc, out, o, sink);
 }
 
 /**
@@ -115,7 +125,7 @@ export function synthDumpChunks(trial: Trial, options: SynthDumpOptions, onChunk
  * yet and deoptimised it on the next trial. And every path runs in the first rows, the last
  * piece's hand-on included: code the loop reaches late (or after it) deoptimised it too.
  */
-function synthRows(trial: Trial, info: InfoFrame, enc: FrameEncoder, out: Uint8Array, o: number, onChunk: (bytes: Uint8Array) => void): void {
+function synthRows(trial: Trial, info: InfoFrame, enc: FrameEncoder, out: Uint8Array, o: number, sink: ChunkSink): void {
   const n = trial.length;
   // Room for an info frame and a sample frame after any piece not yet handed on.
   const full = SYNTH_CHUNK_BYTES - 2 * MAX_WIRE_FRAME;
@@ -157,7 +167,7 @@ function synthRows(trial: Trial, info: InfoFrame, enc: FrameEncoder, out: Uint8A
     f.tUs = tUsAbs >>> 0; // the u32 clock's wrap: an integer mod 2^32 (ToUint32), negative ones too
     o += enc.encodeSampleInto(f, out, o);
     if (o > full || i === n - 1) {
-      onChunk(out.subarray(0, o));
+      sink.push(out.subarray(0, o));
       o = 0;
     }
   }
