@@ -8,10 +8,10 @@
 import { readFileSync } from 'node:fs';
 import { ImuError } from '../errors.js';
 import { readTrial, type Trial } from '../dataset/trial-reader.js';
-import { synthDump, synthDumpChunks, type SynthDumpOptions } from '../dataset/synth-dump.js';
+import { synthDumpChunks, type SynthDumpOptions } from '../dataset/synth-dump.js';
 import type { ClipPolicy } from '../pipeline/clip-guard.js';
 import { meanScore, scoreTrial, type ErrorScore } from '../dataset/broad-metric.js';
-import { runFilter, runOffline, seriesFromChunks, seriesFromDump, seriesFromTrial, type SampleSeries } from './sample-series.js';
+import { runFilter, runOffline, seriesFromChunks, seriesFromTrial, type SampleSeries } from './sample-series.js';
 import { scorePrediction, type PredictionScore } from './prediction-score.js';
 
 /** How a trial reaches the filter. */
@@ -45,31 +45,28 @@ export interface EvalOptions {
 /** The trial as the filter gets it under `feed` (device: at `ranges`); throws when the dump does not decode to one sample per row. */
 export function trialSeries(trial: Trial, feed: TrialFeed = 'device', ranges: EvalOptions['ranges'] = {}): SampleSeries {
   // The device feed is decoded as it is synthesised, a serial read at a time: no whole dump is held.
-  return feed === 'csv' ? seriesFromTrial(trial) : wholeTrial(seriesFromChunks((sink) => synthDumpChunks(trial, ranges, sink), trial.length).series, trial);
-}
-
-/** `series` decoded from `trial`'s dump; throws when it is not one sample per row. */
-function wholeTrial(series: SampleSeries, trial: Trial): SampleSeries {
+  if (feed === 'csv') return seriesFromTrial(trial);
+  const series = seriesFromChunks((sink) => synthDumpChunks(trial, ranges, sink), trial.length).series;
   if (series.n !== trial.length) throw new ImuError('IMU_ERR_BAD_TRIAL', `${trial.name}: the dump decoded to ${series.n} samples, the trial has ${trial.length}`, { trial: trial.name });
   return series;
 }
 
-/** A trial read and, for the device feed, synthesised into the device's dump: the first half of {@link evaluateTrial}, for a thread of its own. */
+/** A trial read and, for the device feed, synthesised into the device's dump and decoded: the first half of {@link evaluateTrial}, for a thread of its own. */
 export interface PreparedTrial {
   trial: Trial;
-  /** The dump our firmware would send for it (device feed), null for the CSV feed. */
-  dump: Uint8Array | null;
+  /** The series the filter gets: {@link trialSeries} of the trial for the feed. */
+  series: SampleSeries;
 }
 
-/** Reads the trial at `path` and synthesises its dump for `o.feed` (see {@link PreparedTrial}). */
+/** Reads the trial at `path` and makes its series for `o.feed` (see {@link PreparedTrial}). */
 export function prepareTrial(path: string, o: Pick<EvalOptions, 'feed' | 'ranges'>): PreparedTrial {
   const trial = readTrial(path);
-  return { trial, dump: (o.feed ?? 'device') === 'csv' ? null : synthDump(trial, o.ranges ?? {}) };
+  return { trial, series: trialSeries(trial, o.feed, o.ranges) };
 }
 
-/** Scores a {@link prepareTrial} result as {@link evaluateTrial} scores the trial: the dump decoded in a serial read's pieces. */
+/** Scores a {@link prepareTrial} result as {@link evaluateTrial} scores the trial. */
 export function evaluatePrepared(p: PreparedTrial, o: EvalOptions): TrialResult {
-  return evaluateTrial(p.trial, o, p.dump === null ? seriesFromTrial(p.trial) : wholeTrial(seriesFromDump(p.dump), p.trial));
+  return evaluateTrial(p.trial, o, p.series);
 }
 
 /** Scores one trial (RMSE total/heading/inclination, degrees); `series` if already made by {@link trialSeries} for `o.feed`. */
