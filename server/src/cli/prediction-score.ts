@@ -7,7 +7,7 @@ import type { Trial } from '../dataset/trial-reader.js';
 import type { FilterRun } from './sample-series.js';
 
 /** The reference at `t_i + horizonS` (slerp between rows) and the mask of rows where it exists and is scored. */
-export function shiftedReference(trial: Trial, horizonS: number): { ref: Float64Array; mask: Uint8Array } {
+export function shiftedReference(trial: Pick<Trial, 'length' | 't' | 'quat' | 'movement'>, horizonS: number): { ref: Float64Array; mask: Uint8Array } {
   const n = trial.length;
   const ref = new Float64Array(4 * n).fill(NaN);
   const mask = new Uint8Array(n);
@@ -43,7 +43,7 @@ export interface PredictionScore {
 }
 
 /** Predicts every estimate `horizonMs` ahead from its rate and damped angular acceleration (as the pipeline does) and scores both ways. */
-export function scorePrediction(run: FilterRun, trial: Trial, horizonMs: number, sixD: boolean): PredictionScore {
+export function scorePrediction(run: FilterRun, trial: Pick<Trial, 'length' | 't' | 'quat' | 'movement'>, horizonMs: number, sixD: boolean): PredictionScore {
   const h = horizonMs / 1000;
   const n = trial.length;
   const pred = new Float64Array(4 * n);

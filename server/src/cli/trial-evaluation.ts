@@ -53,24 +53,37 @@ export function trialSeries(trial: Trial, feed: TrialFeed = 'device', ranges: Ev
 
 /** A trial read and, for the device feed, synthesised into the device's dump and decoded: the first half of {@link evaluateTrial}, for a thread of its own. */
 export interface PreparedTrial {
-  trial: Trial;
+  trial: TrialReference;
   /** The series the filter gets: {@link trialSeries} of the trial for the feed. */
   series: SampleSeries;
 }
 
+/**
+ * What scoring reads of a trial: its name, times (prediction), reference and scored rows. Not its
+ * IMU columns, which the series holds as the filter gets them: a prepared trial is copied to the
+ * scoring thread, and those three arrays were a third of the bytes copied.
+ */
+type TrialReference = Pick<Trial, 'name' | 'length' | 't' | 'quat' | 'movement'>;
+
 /** Reads the trial at `path` and makes its series for `o.feed` (see {@link PreparedTrial}). */
 export function prepareTrial(path: string, o: Pick<EvalOptions, 'feed' | 'ranges'>): PreparedTrial {
   const trial = readTrial(path);
-  return { trial, series: trialSeries(trial, o.feed, o.ranges) };
+  const series = trialSeries(trial, o.feed, o.ranges);
+  return { trial: { name: trial.name, length: trial.length, t: trial.t, quat: trial.quat, movement: trial.movement }, series };
 }
 
 /** Scores a {@link prepareTrial} result as {@link evaluateTrial} scores the trial. */
 export function evaluatePrepared(p: PreparedTrial, o: EvalOptions): TrialResult {
-  return evaluateTrial(p.trial, o, p.series);
+  return scoreSeries(p.trial, o, p.series);
 }
 
 /** Scores one trial (RMSE total/heading/inclination, degrees); `series` if already made by {@link trialSeries} for `o.feed`. */
 export function evaluateTrial(trial: Trial, o: EvalOptions, series: SampleSeries = trialSeries(trial, o.feed, o.ranges)): TrialResult {
+  return scoreSeries(trial, o, series);
+}
+
+/** {@link evaluateTrial} of the trial whose series the filter gets is `series`. */
+function scoreSeries(trial: TrialReference, o: EvalOptions, series: SampleSeries): TrialResult {
   const sixD = !o.useMag;
   if (o.offline === true) return { trial: trial.name, score: scoreTrial(runOffline(series, o.useMag), trial, { sixD }) };
   const run = runFilter(series, { filter: o.filter, useMag: o.useMag, clipPolicy: o.clipPolicy });

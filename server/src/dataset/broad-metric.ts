@@ -132,7 +132,7 @@ function errorQuat(est: Float64Array, ref: Float64Array, mask: Uint8Array, i: nu
 }
 
 /** Scores `est` (4·n) against a trial's reference on its movement rows. */
-export function scoreTrial(est: Float64Array, trial: Trial, opts: { sixD: boolean }): ErrorScore {
+export function scoreTrial(est: Float64Array, trial: Pick<Trial, 'length' | 'quat' | 'movement'>, opts: { sixD: boolean }): ErrorScore {
   if (est.length !== 4 * trial.length) throw new RangeError(`scoreTrial: est has ${est.length} values, expected ${4 * trial.length}`);
   return scoreQuats(est, trial.quat, trial.movement, opts);
 }
