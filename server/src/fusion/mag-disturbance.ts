@@ -156,7 +156,10 @@ export class MagDisturbanceDetector {
 
   /** Whether a reference exists and has matched the field during rotation (or was accepted after rotation). */
   get verified(): boolean {
-    return this.x[REF_NORM] > 0 && this.x[VERIFY_T] >= this.x[NEW_FIRST_TIME];
+    // Both comparisons always run (see update): the second's first run would come late otherwise.
+    const hasRef = this.x[REF_NORM] > 0;
+    const long = this.x[VERIFY_T] >= this.x[NEW_FIRST_TIME];
+    return hasRef && long;
   }
 
   /** Whether a reference has been learnt. */
@@ -198,59 +201,69 @@ export class MagDisturbanceDetector {
     x[NORM] = n;
     x[DIP] = d;
     const normTh = x[NORM_TH], dipTh = x[DIP_TH], minGyr = x[NEW_MIN_GYR], kRef = x[K_REF];
+    // Straight-line: every access, comparison and sum runs on every sample, and the branches only
+    // pick between values already computed. A branch first taken late (the first match, the first
+    // new field) would otherwise hold operations without type feedback, which deoptimise this
+    // function and the VQF's update it runs in; both then run unoptimised and are compiled again.
     let refNorm = x[REF_NORM];
-    let disturbed = this.disturbed;
-
-    if (Math.abs(n - refNorm) < normTh * refNorm && Math.abs(d - x[REF_DIP]) < dipTh) {
-      x[UNDISTURBED_T] += dt;
-      if (gyrRate >= minGyr) x[VERIFY_T] += dt;
-      if (x[UNDISTURBED_T] >= x[MIN_UNDISTURBED_T]) {
-        disturbed = false;
-        refNorm += kRef * (n - refNorm);
-        x[REF_DIP] += kRef * (d - x[REF_DIP]);
-      }
-    } else {
-      x[UNDISTURBED_T] = 0;
-      disturbed = true;
-    }
+    const refDip = x[REF_DIP];
+    const match = Math.abs(n - refNorm) < normTh * refNorm;
+    const dipMatch = Math.abs(d - refDip) < dipTh;
+    const matched = match && dipMatch;
+    const rotating = gyrRate >= minGyr;
+    let undisturbedT = (x[UNDISTURBED_T] + dt) * (matched ? 1 : 0);
+    let verifyT = x[VERIFY_T] + (matched && rotating ? dt : 0);
+    const minUndisturbedT = x[MIN_UNDISTURBED_T];
+    const settled = undisturbedT >= minUndisturbedT;
+    const follows = matched && settled;
+    const followedNorm = refNorm + kRef * (n - refNorm);
+    const followedDip = refDip + kRef * (d - refDip);
+    const wasDisturbed = this.disturbed;
+    let disturbed = follows ? false : matched ? wasDisturbed : true;
+    refNorm = follows ? followedNorm : refNorm;
+    let newRefDip = follows ? followedDip : refDip;
 
     // A new homogeneous field: steady norm and dip while rotating (without rotation for the first
     // field if firstFieldWithoutRotation).
     const candNorm = x[CAND_NORM];
-    if (Math.abs(n - candNorm) < normTh * candNorm && Math.abs(d - x[CAND_DIP]) < dipTh) {
-      if (gyrRate >= minGyr || (this.firstFieldWithoutRotation === true && refNorm === 0)) x[CAND_T] += dt;
-      x[CAND_NORM] = candNorm + kRef * (n - candNorm);
-      x[CAND_DIP] += kRef * (d - x[CAND_DIP]);
-      if (disturbed === true && (x[CAND_T] >= x[NEW_TIME] || (refNorm === 0 && x[CAND_T] >= x[NEW_FIRST_TIME]))) {
-        // A new field accepted after newTime of rotation is verified; the first field (maybe learnt
-        // at rest) has to match while rotating first.
-        x[VERIFY_T] = refNorm === 0 ? 0 : x[NEW_FIRST_TIME];
-        refNorm = x[CAND_NORM];
-        x[REF_DIP] = x[CAND_DIP];
-        disturbed = false;
-        x[UNDISTURBED_T] = x[MIN_UNDISTURBED_T];
-      }
-    } else {
-      x[CAND_T] = 0;
-      x[CAND_NORM] = n;
-      x[CAND_DIP] = d;
-    }
+    const candDip = x[CAND_DIP];
+    const candNormMatch = Math.abs(n - candNorm) < normTh * candNorm;
+    const candDipMatch = Math.abs(d - candDip) < dipTh;
+    const steady = candNormMatch && candDipMatch;
+    const noRef = refNorm === 0;
+    const freeFirst = this.firstFieldWithoutRotation === true;
+    const counts = rotating || (freeFirst && noRef);
+    const candT = (x[CAND_T] + (counts ? dt : 0)) * (steady ? 1 : 0);
+    const candNormNext = candNorm + kRef * (n - candNorm);
+    const candDipNext = candDip + kRef * (d - candDip);
+    const newFirstTime = x[NEW_FIRST_TIME];
+    const long = candT >= x[NEW_TIME];
+    const longFirst = candT >= newFirstTime;
+    // A new field accepted after newTime of rotation is verified; the first field (maybe learnt at
+    // rest) has to match while rotating first.
+    const accept = steady && disturbed === true && (long || (noRef && longFirst));
+    verifyT = accept ? (noRef ? 0 : newFirstTime) : verifyT;
+    refNorm = accept ? candNormNext : refNorm;
+    newRefDip = accept ? candDipNext : newRefDip;
+    disturbed = accept ? false : disturbed;
+    undisturbedT = accept ? minUndisturbedT : undisturbedT;
+    x[CAND_T] = candT;
+    x[CAND_NORM] = steady ? candNormNext : n;
+    x[CAND_DIP] = steady ? candDipNext : d;
+    x[UNDISTURBED_T] = undisturbedT;
+    x[VERIFY_T] = verifyT;
     x[REF_NORM] = refNorm;
+    x[REF_DIP] = newRefDip;
     this.disturbed = disturbed;
 
-    let binary: number;
-    if (disturbed === true) {
-      if (x[REJECT_T] <= x[MAX_REJECTION_T]) {
-        x[REJECT_T] += dt;
-        binary = 0;
-      } else {
-        binary = x[REJECTION_GAIN];
-      }
-    } else {
-      const r = x[REJECT_T] - x[REJECTION_FACTOR] * dt;
-      x[REJECT_T] = r > 0 ? r : 0;
-      binary = 1;
-    }
+    const rejectT = x[REJECT_T];
+    const muting = rejectT <= x[MAX_REJECTION_T];
+    const grown = rejectT + dt;
+    const paidBack = rejectT - x[REJECTION_FACTOR] * dt;
+    const left = paidBack > 0;
+    const rejectionGain = x[REJECTION_GAIN];
+    x[REJECT_T] = disturbed === true ? (muting ? grown : rejectT) : left ? paidBack : 0;
+    const binary = disturbed === true ? (muting ? 0 : rejectionGain) : 1;
     if (this.graded === true) this.gradedTrust();
     else x[TRUST] = binary;
   }
@@ -263,51 +276,58 @@ export class MagDisturbanceDetector {
     const psi = x[HEADING];
     const refNorm = x[REF_NORM];
     // Size: deviation as a ratio of the tolerances; no reference yet means no trusted field.
-    let w = 0;
-    let dev = Infinity;
-    if (refNorm > 0) {
-      const dn = Math.abs(n - refNorm) / (x[NORM_TH] * refNorm), dd = Math.abs(d - x[REF_DIP]) / x[DIP_TH];
-      dev = dn > dd ? dn : dd;
-      const full = x[FULL_BELOW], mute = x[MUTE_ABOVE];
-      if (dev <= full) w = 1;
-      else if (dev < mute) {
-        const r = (mute - dev) / x[MUTE_SPAN];
-        w = r * r;
-      }
-    }
+    // Straight-line, as update.
+    const hasRef = refNorm > 0;
+    const dn = Math.abs(n - refNorm) / (x[NORM_TH] * refNorm), dd = Math.abs(d - x[REF_DIP]) / x[DIP_TH];
+    const larger = dn > dd ? dn : dd;
+    const dev = hasRef ? larger : Infinity;
+    const full = x[FULL_BELOW], mute = x[MUTE_ABOVE];
+    const r = (mute - dev) / x[MUTE_SPAN];
+    const ramp = r * r;
+    const isFull = dev <= full;
+    const inRamp = dev < mute;
+    let w = hasRef ? (isFull ? 1 : inRamp ? ramp : 0) : 0;
     // Duration: a disturbance outlasting maxRejectionTime is used at 1/rejectionFactor, as in VQF.
     const floor = x[REJECTION_GAIN];
-    if (this.disturbed === true && x[REJECT_T] > x[MAX_REJECTION_T] && w < floor) w = floor;
+    const disturbed = this.disturbed === true;
+    const outlasting = x[REJECT_T] > x[MAX_REJECTION_T];
+    const belowFloor = w < floor;
+    w = disturbed && outlasting && belowFloor ? floor : w;
     // Agreement with the gyro: in the gyro-propagated frame a homogeneous field keeps its heading;
-    // one that swings with the sensor's rotation does not.
-    if (x[HEAD_VAR] < 0) {
-      x[HEAD_MEAN] = psi;
-      x[HEAD_VAR] = 0;
-    } else {
-      // Both angles are in (−π, π], so one 2π step wraps their difference and the new mean.
-      const k = x[K_HEAD];
-      let e = psi - x[HEAD_MEAN];
-      if (e > PI) e -= TWO_PI;
-      else if (e <= -PI) e += TWO_PI;
-      let m = x[HEAD_MEAN] + k * e;
-      if (m > PI) m -= TWO_PI;
-      else if (m <= -PI) m += TWO_PI;
-      x[HEAD_MEAN] = m;
-      x[HEAD_VAR] += k * (e * e - x[HEAD_VAR]);
-    }
+    // one that swings with the sensor's rotation does not. Both angles are in (−π, π], so one 2π
+    // step wraps their difference and the new mean.
+    const var0 = x[HEAD_VAR];
+    const mean0 = x[HEAD_MEAN];
+    const first = var0 < 0;
+    const k = x[K_HEAD];
+    const e0 = psi - mean0;
+    const e0Hi = e0 > PI, e0Lo = e0 <= -PI;
+    const e0Down = e0 - TWO_PI, e0Up = e0 + TWO_PI;
+    const e = e0Hi ? e0Down : e0Lo ? e0Up : e0;
+    const m0 = mean0 + k * e;
+    const m0Hi = m0 > PI, m0Lo = m0 <= -PI;
+    const m0Down = m0 - TWO_PI, m0Up = m0 + TWO_PI;
+    const m = m0Hi ? m0Down : m0Lo ? m0Up : m0;
+    const spread = var0 + k * (e * e - var0);
+    x[HEAD_MEAN] = first ? psi : m;
+    const headVar = first ? 0 : spread;
+    x[HEAD_VAR] = headVar;
     // A reference learnt at rest may be the earth's field plus a magnet on the sensor: until rotation
     // verifies it, deviations say as much about the reference as about the field, so a moderately
     // deviating field is used at reduced gain (its error averages out as the sensor turns).
-    if (refNorm > 0 && x[VERIFY_T] < x[NEW_FIRST_TIME] && dev < x[UNVERIFIED_MUTE_ABOVE] && w < x[UNVERIFIED_GAIN]) w = x[UNVERIFIED_GAIN];
-    if (x[HEADING_SIGMA] > 0) w /= 1 + x[HEAD_VAR] / x[HEADING_SIGMA2];
+    const unverifiedGain = x[UNVERIFIED_GAIN];
+    const unverified = x[VERIFY_T] < x[NEW_FIRST_TIME];
+    const moderate = dev < x[UNVERIFIED_MUTE_ABOVE];
+    const belowUnverified = w < unverifiedGain;
+    w = hasRef && unverified && moderate && belowUnverified ? unverifiedGain : w;
+    if (x[HEADING_SIGMA] > 0) w /= 1 + headVar / x[HEADING_SIGMA2];
     // Trust drops at once and climbs back over trustRecoveryTime.
     const trust = x[TRUST];
-    if (w > trust) {
-      const up = x[RECOVERY_T] > 0 ? trust + x[RECOVERY_STEP] : w;
-      x[TRUST] = up < w ? up : w;
-    } else {
-      x[TRUST] = w;
-    }
+    const recovering = x[RECOVERY_T] > 0;
+    const stepped = trust + x[RECOVERY_STEP];
+    const up = recovering ? stepped : w;
+    const capped = up < w ? up : w;
+    x[TRUST] = w > trust ? capped : w;
   }
 
   /**
