@@ -54,6 +54,16 @@ function offline9DWith(tr: Trial, series: SampleSeries, heading: Parameters<type
   return scoreTrial(q, tr, { sixD: false }).total_deg;
 }
 
+/** A synthetic case of a bundled trial (CSV rows) with the online and offline 9D totals, deg. */
+function syntheticCase(trialName: string, caseName: string): { tr: Trial; series: SampleSeries; online: number; offline: number } {
+  const base = readTrial(join(__dirname, `../../data/broad/${trialName}.csv.gz`));
+  const tr = augmentTrial(base, SYNTHETIC_CASES.find((c) => c.name === caseName)!);
+  const series = trialSeries(tr, 'csv');
+  const online = evaluateTrial(tr, { filter: DEFAULT_FILTER_NAME, feed: 'csv', useMag: true }, series).score.total_deg;
+  const offline = evaluateTrial(tr, { filter: DEFAULT_FILTER_NAME, feed: 'csv', useMag: true, offline: true }, series).score.total_deg;
+  return { tr, series, online, offline };
+}
+
 describe('smoothOffline', () => {
   it('is accurate from the first second where the online filter still lacks the bias (9D, synthetic)', () => {
     const dt = 0.01;
@@ -148,11 +158,7 @@ describe('smoothOffline', () => {
     // then gives in to it in the rest at the end and turns 76° off there (unscored). Taken as a
     // measurement of δ, that heading pulled the smoother's random walk up to 19° off within the
     // scored motion (6.3° against 0.7° online on the product path).
-    const base = readTrial(join(__dirname, '../../data/broad/16_undisturbed_fast_translation_B.csv.gz'));
-    const tr = augmentTrial(base, SYNTHETIC_CASES.find((c) => c.name === 'offset40-half')!);
-    const series = trialSeries(tr, 'csv');
-    const online = evaluateTrial(tr, { filter: DEFAULT_FILTER_NAME, feed: 'csv', useMag: true }, series).score.total_deg;
-    const offline = evaluateTrial(tr, { filter: DEFAULT_FILTER_NAME, feed: 'csv', useMag: true, offline: true }, series).score.total_deg;
+    const { tr, series, online, offline } = syntheticCase('16_undisturbed_fast_translation_B', 'offset40-half');
     expect(offline).toBeLessThanOrEqual(online + 0.01);
     expect(offline9DWith(tr, series, { onlineUndisturbedOnly: 0 })).toBeGreaterThan(online + 2);
   });
@@ -161,11 +167,7 @@ describe('smoothOffline', () => {
     // 07~dipole10cm: the head rests near the dipole at both ends, so the rest field is the
     // recording's median and passed the median test 46° off, anchoring δ at both ends (35.5°
     // against 22.8° online). The field in motion disagrees with it (45 µT against 41 µT).
-    const base = readTrial(join(__dirname, '../../data/broad/07_undisturbed_fast_rotation_B.csv.gz'));
-    const tr = augmentTrial(base, SYNTHETIC_CASES.find((c) => c.name === 'dipole10cm')!);
-    const series = trialSeries(tr, 'csv');
-    const online = evaluateTrial(tr, { filter: DEFAULT_FILTER_NAME, feed: 'csv', useMag: true }, series).score.total_deg;
-    const offline = evaluateTrial(tr, { filter: DEFAULT_FILTER_NAME, feed: 'csv', useMag: true, offline: true }, series).score.total_deg;
+    const { tr, series, online, offline } = syntheticCase('07_undisturbed_fast_rotation_B', 'dipole10cm');
     expect(offline).toBeLessThan(online);
     expect(offline9DWith(tr, series, { motionReferenceRate: 0 })).toBeGreaterThan(online + 5);
   });

@@ -1,7 +1,7 @@
 import { describe, it, expect } from 'vitest';
 import { join } from 'node:path';
 import { VqfFilter, DEFAULT_VQF_PARAMS } from '../../server/src/fusion/vqf-filter.js';
-import { readTrial } from '../../server/src/dataset/trial-reader.js';
+import { readTrial, type Trial } from '../../server/src/dataset/trial-reader.js';
 import { scoreTrial } from '../../server/src/dataset/broad-metric.js';
 import { augmentTrial } from '../../server/src/dataset/augment.js';
 import { runFilter, seriesFromTrial } from '../../server/src/cli/sample-series.js';
@@ -58,6 +58,30 @@ function headingError(est: Quat, truth: Quat): number {
   return Math.abs(2 * Math.atan2(e[3], Math.abs(e[0]) < 1e-12 ? 1e-12 : e[0])) / DEG;
 }
 
+
+/**
+ * Runs `f` over the trial's CSV rows, the magnetometer on every row or (`sparse`) only on rows where
+ * it changed, as the device sends it; `onSample` after each update. Returns the 9D total error, °.
+ */
+function runOnTrial(f: VqfFilter, trial: Trial, sparse: boolean, onSample?: () => void): number {
+  const est = new Float64Array(4 * trial.length);
+  const g: Vec3 = [0, 0, 0], a: Vec3 = [0, 0, 0], m: Vec3 = [0, 0, 0];
+  const q: Quat = [1, 0, 0, 0];
+  for (let i = 0; i < trial.length; i++) {
+    const k = 3 * i;
+    let changed = i === 0;
+    for (let c = 0; c < 3; c++) {
+      g[c] = trial.gyr[k + c];
+      a[c] = trial.acc[k + c];
+      m[c] = trial.mag[k + c];
+      if (i > 0 && trial.mag[k + c] !== trial.mag[k + c - 3]) changed = true;
+    }
+    f.update(g, a, !sparse || changed ? m : null, i > 0 ? trial.t[i] - trial.t[i - 1] : 1 / trial.rateHz);
+    est.set(f.getQuat(q), 4 * i);
+    onSample?.();
+  }
+  return scoreTrial(est, trial, { sixD: false }).total_deg;
+}
 describe('VqfFilter', () => {
   it('is registered as vqf, uses mag, and starts right after one sample on a tilted sensor', () => {
     const f = new VqfFilter();
@@ -159,26 +183,13 @@ describe('VqfFilter', () => {
     const trial = readTrial(join(__dirname, '../../data/broad/33_disturbed_attached_magnet_2cm.csv.gz'));
     const run = (keep: boolean): { total: number; restarts: number } => {
       const f = new VqfFilter({ magHardIronKeepSameFieldHeading: keep });
-      const est = new Float64Array(4 * trial.length);
-      const g: Vec3 = [0, 0, 0], a: Vec3 = [0, 0, 0], m: Vec3 = [0, 0, 0];
-      const q: Quat = [1, 0, 0, 0];
       let restarts = 0, lastInit = Infinity;
-      for (let i = 0; i < trial.length; i++) {
-        const k = 3 * i;
-        let changed = i === 0;
-        for (let c = 0; c < 3; c++) {
-          g[c] = trial.gyr[k + c];
-          a[c] = trial.acc[k + c];
-          m[c] = trial.mag[k + c];
-          if (i > 0 && trial.mag[k + c] !== trial.mag[k + c - 3]) changed = true;
-        }
-        f.update(g, a, changed ? m : null, i > 0 ? trial.t[i] - trial.t[i - 1] : 1 / trial.rateHz);
-        est.set(f.getQuat(q), 4 * i);
+      const total = runOnTrial(f, trial, true, () => {
         const kInit = f.getState().kMagInit; // 1/N of the start-up's running mean: a rise is a restart
         if (kInit > lastInit) restarts++;
         lastInit = kInit;
-      }
-      return { total: scoreTrial(est, trial, { sixD: false }).total_deg, restarts };
+      });
+      return { total, restarts };
     };
     const keep = run(true), old = run(false);
     expect(old.restarts).toBe(1);
@@ -238,25 +249,7 @@ describe('VqfFilter', () => {
     // holds the last sample, carried with the gyro, so nothing is lost. Without the hold this
     // trial's total error grows from 1.8° to 3.2°.
     const trial = readTrial(join(__dirname, '../../data/broad/33_disturbed_attached_magnet_2cm.csv.gz'));
-    const run = (sparse: boolean): number => {
-      const f = new VqfFilter();
-      const est = new Float64Array(4 * trial.length);
-      const g: Vec3 = [0, 0, 0], a: Vec3 = [0, 0, 0], m: Vec3 = [0, 0, 0];
-      const q: Quat = [1, 0, 0, 0];
-      for (let i = 0; i < trial.length; i++) {
-        const k = 3 * i;
-        let changed = i === 0;
-        for (let c = 0; c < 3; c++) {
-          g[c] = trial.gyr[k + c];
-          a[c] = trial.acc[k + c];
-          m[c] = trial.mag[k + c];
-          if (i > 0 && trial.mag[k + c] !== trial.mag[k + c - 3]) changed = true;
-        }
-        f.update(g, a, !sparse || changed ? m : null, i > 0 ? trial.t[i] - trial.t[i - 1] : 1 / trial.rateHz);
-        est.set(f.getQuat(q), 4 * i);
-      }
-      return scoreTrial(est, trial, { sixD: false }).total_deg;
-    };
+    const run = (sparse: boolean): number => runOnTrial(new VqfFilter(), trial, sparse);
     const full = run(false);
     expect(Math.abs(run(true) - full)).toBeLessThan(0.2);
     expect(full).toBeLessThan(2.2);
