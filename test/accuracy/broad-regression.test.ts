@@ -21,7 +21,7 @@ function online9D(): ErrorScore[] {
 }
 
 // Thresholds sit a little above the measured means on this path (`imu-bridge eval data/broad/*.csv.gz`,
-// with --no-mag, with --offline): 9D 2.078°/0.697°, 6D incl 0.711° heading 1.768°, offline 9D 1.634°/0.544°.
+// with --no-mag, with --offline): 9D 2.078°/0.697°, 6D incl 0.711° heading 1.768°, offline 9D 1.609°/0.544°.
 // Issue 12's targets 9D 2.00°/0.66° and 6D incl 0.66° are not reached yet (docs/fusion.md).
 // The reference VQF fed the same way (scripts/vqf-device-baseline.ts): the filter's difference, not the feed's.
 const baseline = readBaseline(join(__dirname, '../../data/baselines/vqf-reference-device.json'));

@@ -149,8 +149,9 @@ describe('smoothOffline', () => {
     const online = evaluateTrial(tr, { filter: DEFAULT_FILTER_NAME, feed: 'csv', useMag: true }).score.total_deg;
     const offline = evaluateTrial(tr, { filter: DEFAULT_FILTER_NAME, feed: 'csv', useMag: true, offline: true }).score.total_deg;
     expect(offline).toBeLessThanOrEqual(online);
-    // With the unverified online heading as evidence (the old rule) the smoother is worse here.
-    expect(offline9DWith(tr, trialSeries(tr, 'csv'), { onlineVerifiedOnly: 0 })).toBeGreaterThan(online);
+    // With the unverified online heading as evidence (the old rule: nor is its reference, the
+    // magnet's field, compared with the earth's) the smoother is worse here.
+    expect(offline9DWith(tr, trialSeries(tr, 'csv'), { onlineVerifiedOnly: 0, onlineSameReference: 0 })).toBeGreaterThan(online);
   });
 
   it('is not worse than the online filter where the online filter gives in to a disturbed field: a magnet attached halfway', () => {
@@ -161,6 +162,15 @@ describe('smoothOffline', () => {
     const { tr, series, online, offline } = syntheticCase('16_undisturbed_fast_translation_B', 'offset40-half');
     expect(offline).toBeLessThanOrEqual(online + 0.01);
     expect(offline9DWith(tr, series, { onlineUndisturbedOnly: 0 })).toBeGreaterThan(online + 2);
+  });
+
+  it('gives the field after a new hard-iron offset a bias of its own: a magnet attached halfway, fast motion', () => {
+    // 21~offset40-half: the online fit (41 µT for 40) leaves the corrected field 6° off at the
+    // rest at the end; taken as δ's measurement with no bias of its own, it pulled the smoother's
+    // heading 5–8° off through the scored motion of the second half (5.3° against 3.9° online).
+    const { tr, series, online, offline } = syntheticCase('21_undisturbed_fast_combined', 'offset40-half');
+    expect(offline).toBeLessThan(online);
+    expect(offline9DWith(tr, series, { hardIronBias: 0 })).toBeGreaterThan(online + 0.5);
   });
 
   it('does not take a magnet field at rest for the earth field: a room dipole 10 cm from the path, fast rotation', () => {

@@ -87,6 +87,21 @@ interface OfflineHeadingParams {
    * `magMaxRejectionTime` of muting it gives in to that field) (default 1; 0: also there).
    */
   onlineUndisturbedOnly: number;
+  /**
+   * Heading bias of a field corrected with a fitted hard-iron offset, rad (default 0.1; 0: none).
+   * The online fit's offset errs by a few µT (1–6 µT on the synthetic sets), and an error e µT turns
+   * the field's heading by up to e / B_h (B_h 15–17 µT here: 2 µT is 0.12 rad); a raw field (no
+   * offset removed) has no such bias. The bias is a state of its own, new with each change of the
+   * online offset, so a field after a new offset is tied to δ through the gyro-carried heading
+   * across the change, not taken at face value (docs/fusion.md, offline smoother).
+   */
+  hardIronBias: number;
+  /**
+   * 1: the online heading is a measurement only where the online filter's field reference is the
+   * field this smoother takes for the earth's (norm and dip within the tolerances of the median
+   * test's reference) (default 1; 0: whatever its reference).
+   */
+  onlineSameReference: number;
 }
 
 const DEFAULT_OFFLINE_HEADING_PARAMS: Readonly<OfflineHeadingParams> = Object.freeze({
@@ -102,6 +117,8 @@ const DEFAULT_OFFLINE_HEADING_PARAMS: Readonly<OfflineHeadingParams> = Object.fr
   onlineHeadingNoise: 0.5,
   onlineVerifiedOnly: 1,
   onlineUndisturbedOnly: 1,
+  hardIronBias: 0.1,
+  onlineSameReference: 1,
 });
 
 /** Options of {@link smoothOffline}. */
@@ -162,6 +179,8 @@ interface OnlineReference {
   verified: Uint8Array;
   /** 1 where the online filter corrected its heading from a field it judged disturbed at sample i. */
   fromDisturbed: Uint8Array;
+  /** The online filter's field reference at sample i: norm µT (0: none), 2·i, and dip rad, 2·i + 1. */
+  reference: Float64Array;
 }
 
 /** Runs the online 9D VQF forward over `input` (each magnetometer value once, as it arrived) against the smoothed 6D `q`. */
@@ -172,6 +191,8 @@ function onlineReference(q: Float64Array, input: SmoothInput, held: Uint8Array, 
   const offset = new Float64Array(3 * n);
   const verified = new Uint8Array(n);
   const fromDisturbed = new Uint8Array(n);
+  const reference = new Float64Array(2 * n);
+  const ref: [number, number] = [0, 0];
   const g: Vec3 = [0, 0, 0], a: Vec3 = [0, 0, 0], m: Vec3 = [0, 0, 0], o: Vec3 = [0, 0, 0];
   const qo: Quat = [1, 0, 0, 0];
   for (let i = 0; i < n; i++) {
@@ -185,6 +206,9 @@ function onlineReference(q: Float64Array, input: SmoothInput, held: Uint8Array, 
     fromDisturbed[i] = filter.magCorrectingFromDisturbed ? 1 : 0;
     filter.getQuat(qo);
     filter.getHardIronOffset(o);
+    filter.getMagReference(ref);
+    reference[2 * i] = ref[0];
+    reference[2 * i + 1] = ref[1];
     offset[k] = o[0];
     offset[k + 1] = o[1];
     offset[k + 2] = o[2];
@@ -194,7 +218,7 @@ function onlineReference(q: Float64Array, input: SmoothInput, held: Uint8Array, 
     const ez = -qo[0] * z - qo[1] * y + qo[2] * x + qo[3] * w;
     delta[i] = 2 * Math.atan2(ez, ew);
   }
-  return { delta, offset, verified, fromDisturbed };
+  return { delta, offset, verified, fromDisturbed, reference };
 }
 
 /**
@@ -238,11 +262,14 @@ function applyHeadingOffset(q: Float64Array, input: SmoothInput, p: OfflineHeadi
   // (and the online filter's reference is verified, with onlineVerifiedOnly, and it does not
   // follow a field it judges disturbed, with onlineUndisturbedOnly).
   const r = new Float64Array(n);
+  const fromField = new Uint8Array(n);
   const r0 = p.headingNoise * p.headingNoise;
   const rOnline = p.onlineHeadingNoise * p.onlineHeadingNoise;
   for (let i = 0; i < n; i++) {
     if (!ok[i]) {
-      if (rOnline > 0 && (online.verified[i] || !p.onlineVerifiedOnly) && !(online.fromDisturbed[i] && p.onlineUndisturbedOnly)) {
+      const on = online.reference[2 * i];
+      const earthRef = !p.onlineSameReference || (Math.abs(on - refNorm) <= p.fieldNormTol * refNorm && Math.abs(online.reference[2 * i + 1] - refDip) <= p.fieldDipTol);
+      if (rOnline > 0 && earthRef && (online.verified[i] || !p.onlineVerifiedOnly) && !(online.fromDisturbed[i] && p.onlineUndisturbedOnly)) {
         z[i] = online.delta[i];
         r[i] = rOnline;
         ok[i] = 1;
@@ -257,40 +284,93 @@ function applyHeadingOffset(q: Float64Array, input: SmoothInput, p: OfflineHeadi
     const k = 3 * i;
     const sr = p.headingRateNoise * Math.sqrt(gyr[k] * gyr[k] + gyr[k + 1] * gyr[k + 1] + gyr[k + 2] * gyr[k + 2]);
     r[i] = r0 + sr * sr;
+    fromField[i] = 1;
   }
+  const rho = new Float64Array(n), qb = new Float64Array(n);
+  hardIronBiasModel(online.offset, n, p.hardIronBias, rho, qb);
   const xs = new Float64Array(n);
-  smoothHeading(z, ok, r, t, p.headingDrift * p.headingDrift, xs);
+  smoothHeading(z, ok, r, fromField, t, p.headingDrift * p.headingDrift, rho, qb, xs);
   for (let i = 0; i < n; i++) rotateHeading(q, i, xs[i]);
 }
 
 /**
- * Rauch–Tung–Striebel smoother of the random walk δ (rate variance `qd` rad²/s) from measurements
- * `z` rad of variance `r` where `ok`: the smoothed δ into `xs`.
+ * The field's hard-iron bias b per sample as b_i = ρ_i·b_{i−1} + v_i, Var v_i = `qb`_i (into
+ * `rho`, `qb`): 0 where no offset is removed (the raw field); a new value of variance `sigma`²,
+ * independent of the one before, wherever the online offset changes (each accepted fit is a new
+ * estimate with an error of its own); constant in between.
  */
-function smoothHeading(z: Float64Array, ok: Uint8Array, r: Float64Array, t: Float64Array, qd: number, xs: Float64Array): void {
-  const n = z.length;
-  const xf = new Float64Array(n), pf = new Float64Array(n);
-  let x = 0, pv = Infinity;
+function hardIronBiasModel(offset: Float64Array, n: number, sigma: number, rho: Float64Array, qb: Float64Array): void {
+  const s2 = sigma * sigma;
   for (let i = 0; i < n; i++) {
-    if (i > 0) pv += qd * (t[i] - t[i - 1]);
-    if (ok[i]) {
-      if (pv === Infinity) {
-        x = z[i];
-        pv = r[i];
-      } else {
-        const gain = pv / (pv + r[i]);
-        x = wrapAngle(x + gain * wrapAngle(z[i] - x));
-        pv *= 1 - gain;
-      }
-    }
-    xf[i] = x;
-    pf[i] = pv;
+    const k = 3 * i;
+    if (!(s2 > 0) || (offset[k] === 0 && offset[k + 1] === 0 && offset[k + 2] === 0)) continue; // ρ = 0, qb = 0: b = 0
+    const changed = i === 0 || offset[k] !== offset[k - 3] || offset[k + 1] !== offset[k - 2] || offset[k + 2] !== offset[k - 1];
+    rho[i] = changed ? 0 : 1;
+    qb[i] = changed ? s2 : 0;
   }
-  xs[n - 1] = xf[n - 1];
+}
+
+/** Prior variance of δ before any measurement, rad² (the heading is unknown). */
+const UNKNOWN = 1e4;
+/** Variance of a bias held at 0 (the raw field), rad²: not 0, so that the predicted covariance stays invertible. */
+const NO_BIAS = 1e-12;
+
+/**
+ * Rauch–Tung–Striebel smoother of x = [δ, b]: δ a random walk (rate variance `qd` rad²/s), b the
+ * field's hard-iron bias, b_i = ρ_i·b_{i−1} + w_i with Var w_i = `qb`_i (ρ = 0 and qb = 0: b = 0).
+ * A measurement `z`_i rad of variance `r`_i where `ok`_i sees δ + b where `fromField`_i (the
+ * field's heading), δ alone elsewhere (the online filter's heading). The smoothed δ into `xs`.
+ */
+function smoothHeading(z: Float64Array, ok: Uint8Array, r: Float64Array, fromField: Uint8Array, t: Float64Array, qd: number, rho: Float64Array, qb: Float64Array, xs: Float64Array): void {
+  const n = z.length;
+  // Filtered mean and covariance [P00, P01, P11] per sample (after the update).
+  const xf = new Float64Array(2 * n), pf = new Float64Array(3 * n);
+  let d = 0, b = 0, p00 = UNKNOWN, p01 = 0, p11 = NO_BIAS;
+  for (let i = 0; i < n; i++) {
+    if (i > 0) {
+      // Predict: δ += walk, b ← ρ·b + w.
+      const c = rho[i];
+      p00 += qd * (t[i] - t[i - 1]);
+      p01 *= c;
+      p11 = c * c * p11 + (qb[i] > 0 ? qb[i] : c > 0 ? 0 : NO_BIAS);
+      b *= c;
+    }
+    if (ok[i]) {
+      const h1 = fromField[i];
+      // H = [1, h1]; S = H P Hᵀ + r; K = P Hᵀ / S.
+      const ph0 = p00 + h1 * p01, ph1 = p01 + h1 * p11;
+      const sv = ph0 + h1 * ph1 + r[i];
+      const k0 = ph0 / sv, k1 = ph1 / sv;
+      const innov = wrapAngle(z[i] - d - h1 * b);
+      d = wrapAngle(d + k0 * innov);
+      b += k1 * innov;
+      p00 -= k0 * ph0;
+      p01 -= k0 * ph1;
+      p11 -= k1 * ph1;
+    }
+    xf[2 * i] = d;
+    xf[2 * i + 1] = b;
+    pf[3 * i] = p00;
+    pf[3 * i + 1] = p01;
+    pf[3 * i + 2] = p11;
+  }
+  let sd = xf[2 * (n - 1)], sbias = xf[2 * n - 1];
+  xs[n - 1] = sd;
   for (let i = n - 2; i >= 0; i--) {
-    // Before the first accepted sample pf is infinite: the smoothed value just carries back.
-    const c = pf[i] === Infinity ? 0 : pf[i] / (pf[i] + qd * (t[i + 1] - t[i]));
-    xs[i] = wrapAngle(xf[i] + c * wrapAngle(xs[i + 1] - xf[i]));
+    // C = P_f Fᵀ P_pred⁻¹ with F = diag(1, ρ_{i+1}); x_s,i = x_f,i + C (x_s,i+1 − F x_f,i).
+    const c = rho[i + 1];
+    const a00 = pf[3 * i], a01 = pf[3 * i + 1], a11 = pf[3 * i + 2];
+    const q00 = a00 + qd * (t[i + 1] - t[i]), q01 = c * a01;
+    const q11 = c * c * a11 + (qb[i + 1] > 0 ? qb[i + 1] : c > 0 ? 0 : NO_BIAS);
+    const det = q00 * q11 - q01 * q01;
+    // P_f Fᵀ = [[a00, c·a01], [a01, c·a11]]
+    const f00 = a00, f01 = c * a01, f10 = a01, f11 = c * a11;
+    const c00 = (f00 * q11 - f01 * q01) / det, c01 = (f01 * q00 - f00 * q01) / det;
+    const c10 = (f10 * q11 - f11 * q01) / det, c11 = (f11 * q00 - f10 * q01) / det;
+    const e0 = wrapAngle(sd - xf[2 * i]), e1 = sbias - c * xf[2 * i + 1];
+    sd = wrapAngle(xf[2 * i] + c00 * e0 + c01 * e1);
+    sbias = xf[2 * i + 1] + c10 * e0 + c11 * e1;
+    xs[i] = sd;
   }
 }
 

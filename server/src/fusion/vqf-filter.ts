@@ -579,6 +579,14 @@ export class VqfFilter extends FilterBase<VqfParams> implements OrientationFilte
     return this.magDetector.disturbed && this.magDetector.gain > 0;
   }
 
+  /** The field reference the disturbance detector judges by: norm µT (0 while none) into `out[0]`, dip rad into `out[1]`. */
+  getMagReference(out: [number, number] = [0, 0]): [number, number] {
+    const r = this.magDetector.reference;
+    out[0] = r.norm;
+    out[1] = r.dip;
+    return out;
+  }
+
   /** The hard-iron offset removed from the field now, µT, sensor frame (0 while none is accepted). */
   getHardIronOffset(out: Vec3 = [0, 0, 0]): Vec3 {
     out[0] = this.hardIronApplied[0];
