@@ -41,7 +41,9 @@ export const CONFIGS: Config[] = [
   { name: '-hardIron', about: 'magHardIronTau 0 (no online hard-iron fit, VQF)', params: { magHardIronTau: 0 } },
   { name: '-spreadKnown', about: 'magHardIronMinSpreadKnown 0 (an offset appearing later is accepted from any rotation)', params: { magHardIronMinSpreadKnown: 0 } },
   { name: '+keepSameFieldHeading', about: 'magHardIronKeepSameFieldHeading on (a new offset restarts the heading only when the fitted field differs from the unverified reference)', params: { magHardIronKeepSameFieldHeading: true } },
+  { name: '-gyroScale', about: 'gyroScaleEstEnabled off (no online gyro scale estimate, VQF)', params: { gyroScaleEstEnabled: false } },
   { name: '6D default', about: '6D, defaults', params: {}, sixD: true },
+  { name: '6D -gyroScale', about: '6D, gyroScaleEstEnabled off (VQF)', params: { gyroScaleEstEnabled: false }, sixD: true },
   { name: '6D sigmaMotion0.06', about: '6D, biasSigmaMotion6D 0.06 (the 9D value)', params: { biasSigmaMotion6D: 0.06 }, sixD: true },
   { name: '6D reference', about: '6D, REFERENCE_VQF_PARAMS', params: REFERENCE_VQF_PARAMS, sixD: true },
 ];

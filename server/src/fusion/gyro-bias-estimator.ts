@@ -47,6 +47,13 @@ const P_SCALE = (180 / Math.PI) * 100;
 export class GyroBiasEstimator {
   /** Current bias estimate, rad/s, sensor frame. */
   readonly bias: Vec3 = doubleArray(0, 0, 0);
+  /**
+   * What the last in-motion update left of the horizontal drift-rate measurement (earth x, y; z 0),
+   * rad/s: the innovation less what the bias step explained. Read by the gyro scale estimate.
+   */
+  readonly residual: Vec3 = doubleArray(0, 0, 0);
+  /** Whether the last {@link update} was an in-motion update ({@link residual} is its). */
+  inMotion = false;
   private readonly p = doubleZeros(9);
   private readonly rFilter: ButterworthLowpass;
   private readonly biasFilter: ButterworthLowpass;
@@ -107,6 +114,7 @@ export class GyroBiasEstimator {
    * `gyrLp` (rad/s) from the rest detector.
    */
   update(q6: Readonly<Quat>, accEarth: Readonly<Vec3>, rest: boolean, gyrLp: Readonly<Vec3>): void {
+    this.inMotion = false;
     if (this.motion === false && this.atRest === false) return;
     const b = this.bias;
     const r = this.r;
@@ -125,6 +133,7 @@ export class GyroBiasEstimator {
     // Measurement y = H b with innovation e and noise diag(w0, w1, w2).
     let h0 = 1, h1 = 0, h2 = 0, h3 = 0, h4 = 1, h5 = 0, h6 = 0, h7 = 0, h8 = 1;
     let e0: number, e1: number, e2: number, w0: number, w1: number, w2: number;
+    let inMotion = false;
     const b0 = b[0], b1 = b[1], b2 = b[2];
     if (rest === true && this.atRest === true) {
       e0 = gyrLp[0] - b0;
@@ -139,6 +148,7 @@ export class GyroBiasEstimator {
       e2 = -(h6 * b0 + h7 * b1 + h8 * b2);
       w0 = w1 = this.wMotion;
       w2 = this.wVertical;
+      inMotion = true;
     } else {
       return;
     }
@@ -172,9 +182,17 @@ export class GyroBiasEstimator {
     const nb0 = b0 + c00 * u0 + c10 * u1 + c20 * u2;
     const nb1 = b1 + c01 * u0 + c11 * u1 + c21 * u2;
     const nb2 = b2 + c02 * u0 + c12 * u1 + c22 * u2;
-    b[0] = nb0 > clip ? clip : nb0 < -clip ? -clip : nb0;
-    b[1] = nb1 > clip ? clip : nb1 < -clip ? -clip : nb1;
-    b[2] = nb2 > clip ? clip : nb2 < -clip ? -clip : nb2;
+    const cb0 = nb0 > clip ? clip : nb0 < -clip ? -clip : nb0;
+    const cb1 = nb1 > clip ? clip : nb1 < -clip ? -clip : nb1;
+    const cb2 = nb2 > clip ? clip : nb2 < -clip ? -clip : nb2;
+    b[0] = cb0;
+    b[1] = cb1;
+    b[2] = cb2;
+    // Written on every update (rest: H = I, unused), straight-line: 6 products, no branch first taken late.
+    const db0 = cb0 - b0, db1 = cb1 - b1, db2 = cb2 - b2;
+    this.residual[0] = e0 - (h0 * db0 + h1 * db1 + h2 * db2);
+    this.residual[1] = e1 - (h3 * db0 + h4 * db1 + h5 * db2);
+    this.inMotion = inMotion;
     // d_j = Σ_i S⁻¹_ji c_i, then P −= Σ_j d_j c_jᵀ, one d_j at a time.
     const d00 = i00 * c00 + i01 * c10 + i02 * c20, d10 = i01 * c00 + i11 * c10 + i12 * c20, d20 = i02 * c00 + i12 * c10 + i22 * c20;
     const q00 = p00 - (d00 * c00 + d10 * c10 + d20 * c20);

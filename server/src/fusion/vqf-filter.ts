@@ -21,6 +21,7 @@ import { booleanParam, defaultsOf, defineParams, numberParam } from './filter-pa
 import { FilterBase } from './filter-base.js';
 import { doubleArray, doubleZeros } from './double-elements.js';
 import { MagHardIronEstimator, type MagHardIronConfig, type MagHardIronState } from './mag-hard-iron.js';
+import { DEFAULT_GYRO_SCALE_PARAMS, GyroScaleEstimator, type GyroScaleParams, type GyroScaleState } from './gyro-scale-estimator.js';
 
 /**
  * VQF parameters (unit, default, range and meaning of each: {@link VQF_PARAMS_SPEC}); the defaults
@@ -73,10 +74,18 @@ export interface VqfParams {
   magHardIronMinSpread: number;
   magHardIronMinSpreadKnown: number;
   magHardIronKeepSameFieldHeading: boolean;
+  gyroScaleEstEnabled: boolean;
+  gyroScaleSigmaInit: number;
+  gyroScaleForgettingTime: number;
+  gyroScaleRateNoise: number;
+  gyroScaleMinRate: number;
+  gyroScaleMaxAccDev: number;
+  gyroScaleClip: number;
 }
 
 const num = numberParam;
 const bool = booleanParam;
+const GS = DEFAULT_GYRO_SCALE_PARAMS;
 
 /**
  * The definition of {@link VqfParams}. Ranges are what the filter keeps stable on real recordings
@@ -130,6 +139,13 @@ export const VQF_PARAMS_SPEC = defineParams<VqfParams>({
   magHardIronMinSpreadKnown: num(0.05, 0, 1, '', 'Hard-iron least spread, heading known', 'the same while the field reference is verified (the heading is known and the gyro holds it): an offset appearing later waits until rotation excites every direction of it (0.05: the ridge)'),
   magHardIronKeepSameFieldHeading: bool(false, 'Hard-iron: same field keeps heading', 'a new offset restarts the heading learnt from an unverified reference only when the fitted field differs from that reference beyond the norm or dip tolerance; otherwise only what the field moved the heading by while judged disturbed is undone. Off (the default) restarts it always (docs/fusion.md: better online, but the offline smoother then loses trial 33)'),
   magHardIronChangeTime: num(2, 0.1, 30, 's', 'Hard-iron change time', 'time the newest readings must contradict the fit before it starts again with no offset (a magnet removed)'),
+  gyroScaleEstEnabled: bool(true, 'Gyro scale estimate', 'learn a per-axis gyro scale error online from the part of the accelerometer\'s inclination correction that follows the rate (runs with the in-motion bias estimate; off: VQF, docs/fusion.md)'),
+  gyroScaleSigmaInit: num(GS.sigmaInit * 100, 0.01, 10, '%', 'Initial scale uncertainty', 'gyro scale: how far each axis\'s scale may be from 1 at start'),
+  gyroScaleForgettingTime: num(GS.forgettingTime, 10, 1e5, 's', 'Scale forgetting time', 'gyro scale: time for the uncertainty to grow by 0.1 % without observations'),
+  gyroScaleRateNoise: num((GS.rateNoise * 180) / Math.PI, 1, 100, '°/s·√s', 'Scale measurement noise', 'gyro scale: noise density of the drift rate read from the inclination correction at tauAcc 3 s, scaled by 3 s / tauAcc (larger: slower, less fit to accelerations)'),
+  gyroScaleMinRate: num((GS.minRate * 180) / Math.PI, 0, 1000, '°/s', 'Scale least rate', 'gyro scale: observed only while rotating faster than this'),
+  gyroScaleMaxAccDev: num(GS.maxAccDev, 0.01, 50, 'm/s²', 'Scale acceleration limit', 'gyro scale: observed only while the accelerometer low-passed in the almost-inertial frame is within this of g (accelerations that average out there pass)'),
+  gyroScaleClip: num(GS.clip * 100, 0.1, 10, '%', 'Largest scale error', 'gyro scale: the estimate is clipped to this per axis (MPU-9250: ±3 %)'),
 });
 
 export const DEFAULT_VQF_PARAMS: Readonly<VqfParams> = defaultsOf(VQF_PARAMS_SPEC);
@@ -148,6 +164,7 @@ export const REFERENCE_VQF_PARAMS: Readonly<VqfParams> = Object.freeze({
   magGradedTrust: false,
   magHoldTime: 0,
   magHardIronTau: 0,
+  gyroScaleEstEnabled: false,
 });
 
 /** JSON state of a {@link VqfFilter}. */
@@ -185,6 +202,8 @@ export interface VqfState {
   sinceHardIron?: number | null;
   /** Heading correction taken from fields judged disturbed against the current reference, rad (magHardIronKeepSameFieldHeading). */
   disturbedPull?: number;
+  /** Gyro scale estimate (absent in states from before it). */
+  gyroScale?: GyroScaleState;
 }
 
 const DEG = Math.PI / 180;
@@ -215,6 +234,7 @@ export class VqfFilter extends FilterBase<VqfParams> implements OrientationFilte
   private readonly biasEstimator: GyroBiasEstimator;
   private readonly magDetector: MagDisturbanceDetector;
   private readonly hardIron: MagHardIronEstimator;
+  private readonly scaleEstimator: GyroScaleEstimator;
   /** Hard iron removed from the field now, µT (sensor frame). */
   private readonly hardIronApplied: Vec3 = doubleArray(0, 0, 0);
   private readonly magCorr: Vec3 = doubleArray(0, 0, 0);
@@ -232,6 +252,7 @@ export class VqfFilter extends FilterBase<VqfParams> implements OrientationFilte
   private hardIronOn = true;
   private rejectOn = true;
   private keepSameFieldHeading = false;
+  private scaleOn = false;
 
   constructor(params?: Partial<VqfParams>) {
     super('vqf', VQF_PARAMS_SPEC, params);
@@ -242,6 +263,7 @@ export class VqfFilter extends FilterBase<VqfParams> implements OrientationFilte
     this.biasEstimator = new GyroBiasEstimator(this.biasConfig(), dt0);
     this.magDetector = new MagDisturbanceDetector(this.magConfig(), dt0);
     this.hardIron = new MagHardIronEstimator(this.hardIronConfig());
+    this.scaleEstimator = new GyroScaleEstimator(this.scaleParams(), dt0);
     this.deriveFlags();
   }
 
@@ -252,6 +274,7 @@ export class VqfFilter extends FilterBase<VqfParams> implements OrientationFilte
     this.hardIronOn = p.magHardIronTau > 0;
     this.rejectOn = p.magDistRejectionEnabled;
     this.keepSameFieldHeading = p.magHardIronKeepSameFieldHeading;
+    this.scaleOn = p.gyroScaleEstEnabled;
     this.x[MAG_HOLD_TIME] = p.magHoldTime;
     this.x[TAU_MAG] = p.tauMag;
     this.x[MAG_NORM_TH] = p.magNormTh;
@@ -394,6 +417,7 @@ export class VqfFilter extends FilterBase<VqfParams> implements OrientationFilte
     this.restDetector.configure(this.restConfig(), dt);
     this.hardIron.configure(this.hardIronConfig());
     this.biasEstimator.configure(this.biasConfig(), dt);
+    this.scaleEstimator.configure(this.scaleParams(), dt);
     if (this.x[MAG_DT] > 0) this.setupMag(this.x[MAG_DT]);
   }
 
@@ -407,7 +431,13 @@ export class VqfFilter extends FilterBase<VqfParams> implements OrientationFilte
   private updateGyr(gyr: Readonly<Vec3>, dt: number): void {
     this.restDetector.updateGyr(gyr);
     const b = this.biasEstimator.bias;
-    const gx = gyr[0] - b[0], gy = gyr[1] - b[1], gz = gyr[2] - b[2];
+    let gx = gyr[0] - b[0], gy = gyr[1] - b[1], gz = gyr[2] - b[2];
+    if (this.scaleOn === true) {
+      const g = this.scaleEstimator.gain;
+      gx *= g[0];
+      gy *= g[1];
+      gz *= g[2];
+    }
     this.rate[0] = gx;
     this.rate[1] = gy;
     this.rate[2] = gz;
@@ -468,6 +498,13 @@ export class VqfFilter extends FilterBase<VqfParams> implements OrientationFilte
     setNormalized(q, p);
     this.updateQuat6D();
     if (this.biasOn === true) this.biasEstimator.update(this.q6, ae, this.restDetector.rest, this.restDetector.gyrLp);
+    if (this.scaleOn === true) {
+      const be = this.biasEstimator;
+      const se = this.scaleEstimator;
+      se.input[0] = n;
+      se.input[1] = dt;
+      se.update(this.q6, this.rate, be.residual, be.inMotion);
+    }
     return true;
   }
 
@@ -587,6 +624,15 @@ export class VqfFilter extends FilterBase<VqfParams> implements OrientationFilte
     return out;
   }
 
+  /** The gyro scale error estimate per axis (fraction: the gyro reads 1 + s times the rate; 0 while `gyroScaleEstEnabled` is off). */
+  getGyroScale(out: Vec3 = [0, 0, 0]): Vec3 {
+    const s = this.scaleEstimator.scale;
+    out[0] = s[0];
+    out[1] = s[1];
+    out[2] = s[2];
+    return out;
+  }
+
   /** The hard-iron offset removed from the field now, µT, sensor frame (0 while none is accepted). */
   getHardIronOffset(out: Vec3 = [0, 0, 0]): Vec3 {
     out[0] = this.hardIronApplied[0];
@@ -611,6 +657,7 @@ export class VqfFilter extends FilterBase<VqfParams> implements OrientationFilte
     this.biasEstimator.reset();
     this.magDetector.reset();
     this.hardIron.reset();
+    this.scaleEstimator.reset();
     this.hardIronApplied.fill(0);
     this.x[HARD_IRON_SEEN] = 0;
     this.lastRawMag.fill(NaN);
@@ -638,6 +685,7 @@ export class VqfFilter extends FilterBase<VqfParams> implements OrientationFilte
       hardIronLast: this.lastRawMag.map((v) => (Number.isNaN(v) ? null : v)),
       sinceHardIron: Number.isFinite(this.x[SINCE_HARD_IRON]) ? this.x[SINCE_HARD_IRON] : null,
       disturbedPull: this.x[DISTURBED_PULL],
+      gyroScale: this.scaleEstimator.getState(),
     };
   }
 
@@ -653,6 +701,8 @@ export class VqfFilter extends FilterBase<VqfParams> implements OrientationFilte
     this.magDetector.setState(s.mag as MagDisturbanceState);
     if (s.hardIron) this.hardIron.setState(s.hardIron);
     else this.hardIron.reset();
+    if (s.gyroScale) this.scaleEstimator.setState(s.gyroScale);
+    else this.scaleEstimator.reset();
     this.x[HARD_IRON_SEEN] = this.hardIron.acceptCount;
     for (let i = 0; i < 3; i++) {
       this.hardIronApplied[i] = Number(s.hardIronApplied?.[i] ?? 0);
@@ -702,6 +752,20 @@ export class VqfFilter extends FilterBase<VqfParams> implements OrientationFilte
       sigmaMotion: (this.magSeen ? p.biasSigmaMotion : p.biasSigmaMotion6D) * DEG,
       verticalForgettingFactor: p.biasVerticalForgettingFactor,
       sigmaRest: p.biasSigmaRest * DEG,
+    };
+  }
+
+  private scaleParams(): GyroScaleParams {
+    const p = this.params;
+    return {
+      ...DEFAULT_GYRO_SCALE_PARAMS,
+      tauAcc: p.tauAcc,
+      sigmaInit: p.gyroScaleSigmaInit / 100,
+      forgettingTime: p.gyroScaleForgettingTime,
+      rateNoise: p.gyroScaleRateNoise * DEG,
+      minRate: p.gyroScaleMinRate * DEG,
+      maxAccDev: p.gyroScaleMaxAccDev,
+      clip: p.gyroScaleClip / 100,
     };
   }
 
