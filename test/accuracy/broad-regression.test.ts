@@ -21,28 +21,22 @@ function online9D(): ErrorScore[] {
 }
 
 // Thresholds sit a little above the measured means on this path (`imu-bridge eval data/broad/*.csv.gz`,
-// with --no-mag, with --offline): 9D 2.078°/0.697°, 6D incl 0.711° heading 1.768°, offline 9D 1.609°/0.544°.
-// Issue 12's targets 9D 2.00°/0.66° and 6D incl 0.66° are not reached yet (docs/fusion.md).
+// with --no-mag, with --offline): 9D 2.078°/0.631°, 6D incl 0.643° heading 1.724° total 1.880°, offline 9D 1.609°/0.544°.
+// Issue 12's inclination targets (0.66°, 9D and 6D) are met with the gyro scale estimate; 9D total 2.00° is not (docs/fusion.md).
 // The reference VQF fed the same way (scripts/vqf-device-baseline.ts): the filter's difference, not the feed's.
 const baseline = readBaseline(join(__dirname, '../../data/baselines/vqf-reference-device.json'));
-/**
- * How far the 6D default filter may lie above the reference VQF on the same feed, deg: they are the
- * same filter (6D defaults = the reference's), but ours steps each sample by the device's
- * timestamps and the reference by a fixed period, which moves the scores by up to ±0.0003°.
- */
-const SAME_FILTER_TOLERANCE = 1e-3;
-/** Largest excess of the default filter's 9D total over the reference VQF's, deg. */
+/** Largest excess of the default filter's total (9D and 6D) over the reference VQF's on one trial, deg. */
 const MAX_EXCESS_OVER_VQF = 0.3;
 describe('accuracy of the default filter on the ten bundled BROAD trials, as the device sends them (mean of per-trial RMSE)', () => {
   it('has all ten trials', () => {
     expect(trials.length).toBe(10);
   });
 
-  it('9D: total ≤ 2.1°, inclination ≤ 0.71°, and no trial more than 0.3° worse than the reference VQF', () => {
+  it('9D: total ≤ 2.1°, inclination ≤ 0.66°, and no trial more than 0.3° worse than the reference VQF', () => {
     const scores = online9D();
     const s = meanScore(scores);
     expect(s.total_deg).toBeLessThan(2.1);
-    expect(s.inclination_deg).toBeLessThan(0.71);
+    expect(s.inclination_deg).toBeLessThan(0.66);
     trials.forEach((tr, i) => {
       const ref = baseline.modes['9d'].get(tr.name);
       expect(ref, tr.name).toBeDefined();
@@ -50,16 +44,18 @@ describe('accuracy of the default filter on the ten bundled BROAD trials, as the
     });
   });
 
-  it('6D: inclination ≤ 0.72°, heading (offset removed) ≤ 1.8°, and every trial no worse than the reference VQF', () => {
+  // 6D defaults are the reference's but for the gyro scale estimate (the golden test checks the rest).
+  it('6D: inclination ≤ 0.66°, heading (offset removed) ≤ 1.8°, mean total no worse than the reference VQF, no trial more than 0.3° worse', () => {
     const scores = trials.map((tr, i) => evaluateTrial(tr, { filter: DEFAULT_FILTER_NAME, feed: 'device', useMag: false }, series[i]).score);
     const s = meanScore(scores);
-    expect(s.inclination_deg).toBeLessThan(0.72);
+    expect(s.inclination_deg).toBeLessThan(0.66);
     expect(s.heading_deg).toBeLessThan(1.8);
+    const refs = trials.map((tr) => baseline.modes['6d'].get(tr.name));
     trials.forEach((tr, i) => {
-      const ref = baseline.modes['6d'].get(tr.name);
-      expect(ref, tr.name).toBeDefined();
-      expect(scores[i].total_deg, tr.name).toBeLessThanOrEqual(ref!.total + SAME_FILTER_TOLERANCE);
+      expect(refs[i], tr.name).toBeDefined();
+      expect(scores[i].total_deg, tr.name).toBeLessThan(refs[i]!.total + MAX_EXCESS_OVER_VQF);
     });
+    expect(s.total_deg).toBeLessThanOrEqual(refs.reduce((a, r) => a + r!.total, 0) / refs.length);
   });
 
   // Synthetic disturbances (server/src/dataset/augment.ts) on one dev trial, as the device would

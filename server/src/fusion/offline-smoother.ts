@@ -152,7 +152,9 @@ export function smoothOffline(input: SmoothInput, opts: SmoothOptions): Float64A
 /** Forward-backward 6D VQF: 4·n quaternions. */
 function smooth6D(input: SmoothInput, params: Partial<VqfParams> | undefined): Float64Array {
   const n = input.length;
-  const filter = new VqfFilter(params);
+  // Without the online gyro scale estimate (docs/fusion.md): with it the 9D dev total is 1.674° against 1.609°, not
+  // investigated (reverseState, for one, does not reverse its low-passes of R·diag ω).
+  const filter = new VqfFilter({ gyroScaleEstEnabled: false, ...params });
 
   // Pass 1: forward from scratch, only to reach a converged end state.
   runForward(filter, input, null);
