@@ -150,8 +150,9 @@ describe('smoothOffline', () => {
     const offline = evaluateTrial(tr, { filter: DEFAULT_FILTER_NAME, feed: 'csv', useMag: true, offline: true }).score.total_deg;
     expect(offline).toBeLessThanOrEqual(online);
     // With the unverified online heading as evidence (the old rule: nor is its reference, the
-    // magnet's field, compared with the earth's) the smoother is worse here.
-    expect(offline9DWith(tr, trialSeries(tr, 'csv'), { onlineVerifiedOnly: 0, onlineSameReference: 0 })).toBeGreaterThan(online);
+    // magnet's field, compared with the earth's, nor the fitted offset taken back over the raw
+    // field, which then needs no bridge) the smoother is worse here.
+    expect(offline9DWith(tr, trialSeries(tr, 'csv'), { onlineVerifiedOnly: 0, onlineSameReference: 0, backdateOffset: 0 })).toBeGreaterThan(online);
   });
 
   it('is not worse than the online filter where the online filter gives in to a disturbed field: a magnet attached halfway', () => {
@@ -171,6 +172,15 @@ describe('smoothOffline', () => {
     const { tr, series, online, offline } = syntheticCase('21_undisturbed_fast_combined', 'offset40-half');
     expect(offline).toBeLessThan(online);
     expect(offline9DWith(tr, series, { hardIronBias: 0 })).toBeGreaterThan(online + 0.5);
+  });
+
+  it('takes a fitted offset back over the raw field before the fit where it explains it: a small magnet from the start', () => {
+    // 07~offset5-start: the online filter fits the 5 µT offset only after 110 s; the raw field
+    // before passes the tolerances, and as the one field without a bias of its own it anchored δ
+    // 10–14° off (10.6° against 9.8° online on the product path).
+    const { tr, series, online, offline } = syntheticCase('07_undisturbed_fast_rotation_B', 'offset5-start');
+    expect(offline).toBeLessThan(online);
+    expect(offline9DWith(tr, series, { backdateOffset: 0 })).toBeGreaterThan(online);
   });
 
   it('does not take a magnet field at rest for the earth field: a room dipole 10 cm from the path, fast rotation', () => {

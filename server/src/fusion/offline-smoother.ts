@@ -102,6 +102,12 @@ interface OfflineHeadingParams {
    * test's reference) (default 1; 0: whatever its reference).
    */
   onlineSameReference: number;
+  /**
+   * 1: where the online filter fits an offset after a stretch without one, that offset is taken
+   * back over the stretch if it brings the field there nearer the reference: a magnet attached from
+   * the start is there before its fit (default 1; 0: the online offsets as they were).
+   */
+  backdateOffset: number;
 }
 
 const DEFAULT_OFFLINE_HEADING_PARAMS: Readonly<OfflineHeadingParams> = Object.freeze({
@@ -119,6 +125,7 @@ const DEFAULT_OFFLINE_HEADING_PARAMS: Readonly<OfflineHeadingParams> = Object.fr
   onlineUndisturbedOnly: 1,
   hardIronBias: 0.1,
   onlineSameReference: 1,
+  backdateOffset: 1,
 });
 
 /** Options of {@link smoothOffline}. */
@@ -230,28 +237,21 @@ function onlineReference(q: Float64Array, input: SmoothInput, held: Uint8Array, 
  */
 function applyHeadingOffset(q: Float64Array, input: SmoothInput, p: OfflineHeadingParams, online: OnlineReference, held: Uint8Array): void {
   const { t, gyr, length: n } = input;
-  const mag = new Float64Array(3 * n);
-  for (let k = 0; k < 3 * n; k++) mag[k] = input.mag[k] - online.offset[k];
+  const off = Float64Array.from(online.offset);
   const z = new Float64Array(n);
   const norm = new Float64Array(n);
   const dip = new Float64Array(n);
-  for (let i = 0; i < n; i++) {
-    const j = 4 * i, k = 3 * i;
-    const w = q[j], x = q[j + 1], y = q[j + 2], qz = q[j + 3];
-    const mx = mag[k], my = mag[k + 1], mz = mag[k + 2];
-    const tx = 2 * (y * mz - qz * my), ty = 2 * (qz * mx - x * mz), tz = 2 * (x * my - y * mx);
-    const ex = mx + w * tx + (y * tz - qz * ty);
-    const ey = my + w * ty + (qz * tx - x * tz);
-    const ez = mz + w * tz + (x * ty - y * tx);
-    const nm = Math.sqrt(ex * ex + ey * ey + ez * ez);
-    z[i] = Math.atan2(ex, ey);
-    norm[i] = nm;
-    dip[i] = nm > 0 ? -Math.asin(Math.max(-1, Math.min(1, ez / nm))) : NaN;
-  }
   const rate = (n - 1) / (t[n - 1] - t[0]);
-  centredMean(norm, Math.round((p.fieldWindow * rate) / 2));
-  centredMean(dip, Math.round((p.fieldWindow * rate) / 2));
-  const [refNorm, refDip] = fieldReference(norm, dip, gyr, p);
+  const half = Math.round((p.fieldWindow * rate) / 2);
+  fieldInFrame(q, input.mag, off, n, z, norm, dip);
+  let [refNorm, refDip] = fieldReference(centredMean(Float64Array.from(norm), half), centredMean(Float64Array.from(dip), half), gyr, p);
+  if (p.backdateOffset) {
+    const changed = backdateOffsets(off, n, norm, dip, held, refNorm, refDip, p, (o) => fieldInFrame(q, input.mag, o, n, z, norm, dip));
+    fieldInFrame(q, input.mag, off, n, z, norm, dip);
+    if (changed) [refNorm, refDip] = fieldReference(centredMean(Float64Array.from(norm), half), centredMean(Float64Array.from(dip), half), gyr, p);
+  }
+  centredMean(norm, half);
+  centredMean(dip, half);
   const ok = new Uint8Array(n);
   for (let i = 0; i < n; i++) {
     const good = Math.abs(norm[i] - refNorm) <= p.fieldNormTol * refNorm && Math.abs(dip[i] - refDip) <= p.fieldDipTol && Number.isFinite(z[i]);
@@ -289,7 +289,7 @@ function applyHeadingOffset(q: Float64Array, input: SmoothInput, p: OfflineHeadi
     fromField[i] = 1;
   }
   const rho = new Float64Array(n), qb = new Float64Array(n);
-  hardIronBiasModel(online.offset, n, p.hardIronBias, rho, qb);
+  hardIronBiasModel(off, n, p.hardIronBias, rho, qb);
   const xs = new Float64Array(n);
   smoothHeading(z, ok, r, fromField, t, p.headingDrift * p.headingDrift, rho, qb, xs);
   for (let i = 0; i < n; i++) rotateHeading(q, i, xs[i]);
@@ -376,6 +376,67 @@ function smoothHeading(z: Float64Array, ok: Uint8Array, r: Float64Array, fromFie
   }
 }
 
+/** The field `mag` − `off` (µT, 3·n) in the frame of `q`: its heading atan2(x, y) into `z`, norm µT into `norm`, dip rad into `dip`. */
+function fieldInFrame(q: Float64Array, mag: Float64Array, off: Float64Array, n: number, z: Float64Array, norm: Float64Array, dip: Float64Array): void {
+  for (let i = 0; i < n; i++) {
+    const j = 4 * i, k = 3 * i;
+    const w = q[j], x = q[j + 1], y = q[j + 2], qz = q[j + 3];
+    const mx = mag[k] - off[k], my = mag[k + 1] - off[k + 1], mz = mag[k + 2] - off[k + 2];
+    const tx = 2 * (y * mz - qz * my), ty = 2 * (qz * mx - x * mz), tz = 2 * (x * my - y * mx);
+    const ex = mx + w * tx + (y * tz - qz * ty);
+    const ey = my + w * ty + (qz * tx - x * tz);
+    const ez = mz + w * tz + (x * ty - y * tx);
+    const nm = Math.sqrt(ex * ex + ey * ey + ez * ez);
+    z[i] = Math.atan2(ex, ey);
+    norm[i] = nm;
+    dip[i] = nm > 0 ? -Math.asin(Math.max(-1, Math.min(1, ez / nm))) : NaN;
+  }
+}
+
+/**
+ * A magnet fixed to the sensor was there before the online fit found it if the fitted offset
+ * explains the raw field before it too: for each stretch without an offset that ends in a fit,
+ * the fit's last offset (it has seen most of the magnet) is taken back over the stretch where it
+ * brings the field nearer the reference (mean squared deviation of norm and dip, each over its
+ * tolerance, on new samples). `refield(off)` recomputes `norm`, `dip` for offsets `off`. Returns
+ * whether any stretch was changed.
+ */
+function backdateOffsets(off: Float64Array, n: number, norm: Float64Array, dip: Float64Array, held: Uint8Array, refNorm: number, refDip: number, p: OfflineHeadingParams, refield: (o: Float64Array) => void): boolean {
+  const raw = (i: number): boolean => off[3 * i] === 0 && off[3 * i + 1] === 0 && off[3 * i + 2] === 0;
+  const stretches: [number, number, number][] = []; // [from, to, index of the fit's last offset]
+  for (let a = 0; a < n; ) {
+    if (!raw(a)) { a++; continue; }
+    let b = a;
+    while (b < n && raw(b)) b++;
+    let c = b;
+    while (c < n && !raw(c)) c++;
+    if (b < n) stretches.push([a, b, c - 1]);
+    a = c;
+  }
+  if (stretches.length === 0) return false;
+  const deviation = (from: number, to: number): number => {
+    let sum = 0, count = 0;
+    for (let i = from; i < to; i++) {
+      if (held[i] || !Number.isFinite(dip[i])) continue;
+      const dn = (norm[i] - refNorm) / (p.fieldNormTol * refNorm), dd = (dip[i] - refDip) / p.fieldDipTol;
+      sum += dn * dn + dd * dd;
+      count++;
+    }
+    return count > 0 ? sum / count : Infinity;
+  };
+  const before = stretches.map(([a, b]) => deviation(a, b));
+  const trial = Float64Array.from(off);
+  for (const [a, b, c] of stretches) for (let i = a; i < b; i++) trial.set(off.subarray(3 * c, 3 * c + 3), 3 * i);
+  refield(trial);
+  let changed = false;
+  stretches.forEach(([a, b], s) => {
+    if (!(deviation(a, b) < before[s])) return;
+    off.set(trial.subarray(3 * a, 3 * b), 3 * a);
+    changed = true;
+  });
+  return changed;
+}
+
 /** Fewest samples, as a share of the recording, that rotate fast enough to give a reference of their own. */
 const MIN_MOTION_SHARE = 0.1;
 
@@ -428,8 +489,8 @@ function rotateHeading(q: Float64Array, i: number, delta: number): void {
   q[j + 3] = c * z + s * w;
 }
 
-/** In place: each value becomes the mean over ±`half` samples (shorter at the ends); NaN-free input. */
-function centredMean(v: Float64Array, half: number): void {
+/** In place: each value becomes the mean over ±`half` samples (shorter at the ends); NaN-free input. Returns `v`. */
+function centredMean(v: Float64Array, half: number): Float64Array {
   const n = v.length;
   const cum = new Float64Array(n + 1);
   for (let i = 0; i < n; i++) cum[i + 1] = cum[i] + (Number.isFinite(v[i]) ? v[i] : 0);
@@ -437,6 +498,7 @@ function centredMean(v: Float64Array, half: number): void {
     const lo = Math.max(0, i - half), hi = Math.min(n, i + half + 1);
     v[i] = (cum[hi] - cum[lo]) / (hi - lo);
   }
+  return v;
 }
 
 /** In place: clears every flag within `margin` samples of a cleared one. */
