@@ -8,7 +8,7 @@
 import { readFileSync } from 'node:fs';
 import { ImuError } from '../errors.js';
 import { readTrial, type Trial } from '../dataset/trial-reader.js';
-import { synthDumpChunks, type SynthDumpOptions } from '../dataset/synth-dump.js';
+import { synthDumpChunks, type ChunkSink, type SynthDumpOptions } from '../dataset/synth-dump.js';
 import type { ClipPolicy } from '../pipeline/clip-guard.js';
 import { meanScore, scoreTrial, type ErrorScore } from '../dataset/broad-metric.js';
 import { runFilter, runOffline, seriesFromChunks, seriesFromTrial, type SampleSeries } from './sample-series.js';
@@ -46,16 +46,28 @@ export interface EvalOptions {
 export function trialSeries(trial: Trial, feed: TrialFeed = 'device', ranges: EvalOptions['ranges'] = {}): SampleSeries {
   // The device feed is decoded as it is synthesised, a serial read at a time: no whole dump is held.
   if (feed === 'csv') return seriesFromTrial(trial);
-  const series = seriesFromChunks((sink) => synthDumpChunks(trial, ranges, sink), trial.length).series;
+  return checkedSeries(seriesFromChunks((sink) => synthDumpChunks(trial, ranges, sink), trial.length).series, trial);
+}
+
+/** `series` when it has one sample per row of `trial`, else `IMU_ERR_BAD_TRIAL`. */
+function checkedSeries(series: SampleSeries, trial: Pick<Trial, 'name' | 'length'>): SampleSeries {
   if (series.n !== trial.length) throw new ImuError('IMU_ERR_BAD_TRIAL', `${trial.name}: the dump decoded to ${series.n} samples, the trial has ${trial.length}`, { trial: trial.name });
   return series;
 }
 
-/** A trial read and, for the device feed, synthesised into the device's dump and decoded: the first half of {@link evaluateTrial}, for a thread of its own. */
+/**
+ * A trial read and, for the device feed, synthesised into the device's dump: the first half of
+ * {@link evaluateTrial}, for a thread of its own. The dump is decoded by the scoring thread
+ * ({@link evaluatePrepared}): reading, parsing and synthesising cost about what decoding, filtering
+ * and scoring do, so the two threads of a two-core pipeline are busy alike (decoded by the reading
+ * thread, it was the critical path, the scoring thread idle a third of the time).
+ */
 export interface PreparedTrial {
   trial: TrialReference;
-  /** The series the filter gets: {@link trialSeries} of the trial for the feed. */
-  series: SampleSeries;
+  /** The CSV feed: the series the filter gets ({@link trialSeries}). */
+  series?: SampleSeries;
+  /** The device feed: the dump's bytes, in the pieces {@link synthDumpChunks} handed on (`pieceEnds`: where each ends), decoded as they are when fed one by one. */
+  dump?: { bytes: Uint8Array; pieceEnds: Int32Array };
 }
 
 /**
@@ -65,16 +77,75 @@ export interface PreparedTrial {
  */
 type TrialReference = Pick<Trial, 'name' | 'length' | 't' | 'quat' | 'movement'>;
 
-/** Reads the trial at `path` and makes its series for `o.feed` (see {@link PreparedTrial}). */
+/** Reads the trial at `path` and, for `o.feed`, makes its series (CSV) or its dump (device; see {@link PreparedTrial}). */
 export function prepareTrial(path: string, o: Pick<EvalOptions, 'feed' | 'ranges'>): PreparedTrial {
   const trial = readTrial(path);
-  const series = trialSeries(trial, o.feed, o.ranges);
-  return { trial: { name: trial.name, length: trial.length, t: trial.t, quat: trial.quat, movement: trial.movement }, series };
+  const ref: TrialReference = { name: trial.name, length: trial.length, t: trial.t, quat: trial.quat, movement: trial.movement };
+  if (o.feed === 'csv') return { trial: ref, series: seriesFromTrial(trial) };
+  const dump = new DumpPieces(trial.length);
+  synthDumpChunks(trial, o.ranges ?? {}, dump);
+  return { trial: ref, dump: dump.finish() };
 }
 
-/** Scores a {@link prepareTrial} result as {@link evaluateTrial} scores the trial. */
+/** Bytes a sample frame takes on the wire, about (for the first capacity of a dump; it grows when short). */
+const DUMP_BYTES_PER_ROW = 32;
+
+/** Collects a dump's pieces into one buffer, with where each piece ends. */
+class DumpPieces implements ChunkSink {
+  private bytes: Uint8Array;
+  private ends: Int32Array;
+  private length = 0;
+  private count = 0;
+
+  constructor(rows: number) {
+    this.bytes = new Uint8Array(Math.max(4096, rows * DUMP_BYTES_PER_ROW));
+    this.ends = new Int32Array(Math.max(16, Math.ceil(this.bytes.length / 2048)));
+  }
+
+  push(piece: Uint8Array): void {
+    const end = this.length + piece.length;
+    if (end > this.bytes.length) this.bytes = grownBytes(this.bytes, end);
+    if (this.count === this.ends.length) this.ends = grownEnds(this.ends);
+    this.bytes.set(piece, this.length);
+    this.length = end;
+    this.ends[this.count++] = end;
+  }
+
+  /** The dump, trimmed (a posted view would copy its whole buffer). */
+  finish(): { bytes: Uint8Array; pieceEnds: Int32Array } {
+    return { bytes: this.bytes.slice(0, this.length), pieceEnds: this.ends.slice(0, this.count) };
+  }
+}
+
+/** `a`'s bytes in a buffer of at least `need` bytes (doubling). */
+function grownBytes(a: Uint8Array, need: number): Uint8Array {
+  const r = new Uint8Array(Math.max(need, 2 * a.length));
+  r.set(a);
+  return r;
+}
+
+/** `a` in an array of twice the room. */
+function grownEnds(a: Int32Array): Int32Array {
+  const r = new Int32Array(2 * a.length);
+  r.set(a);
+  return r;
+}
+
+/** Feeds the dump's pieces to `sink` one by one, as synthesised. */
+function pushPieces(sink: ChunkSink, bytes: Uint8Array, pieceEnds: Int32Array): void {
+  let start = 0;
+  for (let i = 0; i < pieceEnds.length; i++) {
+    const end = pieceEnds[i];
+    sink.push(bytes.subarray(start, end));
+    start = end;
+  }
+}
+
+/** Scores a {@link prepareTrial} result as {@link evaluateTrial} scores the trial (decoding its dump first). */
 export function evaluatePrepared(p: PreparedTrial, o: EvalOptions): TrialResult {
-  return scoreSeries(p.trial, o, p.series);
+  const d = p.dump;
+  const series = d === undefined ? p.series! : checkedSeries(seriesFromChunks((sink) => pushPieces(sink, d.bytes, d.pieceEnds), p.trial.length).series, p.trial);
+  return scoreSeries(p.trial, o, series);
 }
 
 /** Scores one trial (RMSE total/heading/inclination, degrees); `series` if already made by {@link trialSeries} for `o.feed`. */

@@ -1,7 +1,7 @@
 /**
  * `eval` on several cores, as a two-stage pipeline: reader threads read, gunzip and parse each
- * trial, synthesise the device's dump for it and decode that as a live board's bytes
- * (prepareTrial); scorer threads run the filter and score (evaluatePrepared). Half the threads
+ * trial and synthesise the device's dump for it (prepareTrial); scorer threads decode that as a
+ * live board's bytes, run the filter and score (evaluatePrepared). Half the threads
  * read, half score (this thread is a scorer): the two halves cost about the same, and each thread
  * compiles only its own half's code. Split by trials instead, every thread warmed up the whole path on its
  * first trial and compiled all of it again; on two cores that made two threads only 1.2× as fast as
