@@ -1,5 +1,5 @@
 import { describe, it, expect } from 'vitest';
-import { DEFAULT_GYRO_SCALE_PARAMS, GyroScaleEstimator } from '../../server/src/fusion/gyro-scale-estimator.js';
+import { DEFAULT_GYRO_SCALE_PARAMS, GyroScaleEstimator, IN_ACC_NORM, IN_BLOCK, IN_COUNT, IN_SX, IN_SY, IN_SZ, IN_TIME } from '../../server/src/fusion/gyro-scale-estimator.js';
 import { VqfFilter } from '../../server/src/fusion/vqf-filter.js';
 import { quatFromAxisAngle, quatMultiply, type Quat } from '../../server/src/math/quat.js';
 import type { Vec3 } from '../../server/src/math/vec3.js';
@@ -7,6 +7,18 @@ import { inclinationError, staticReadings } from './synthetic-motion.js';
 
 const DEG = Math.PI / 180;
 const DT = 0.01;
+
+/** One sample into the block, as VqfFilter.updateAcc writes it; true when the block's update is due. */
+function accumulate(e: GyroScaleEstimator, rate: Readonly<Vec3>, accLpNorm: number): boolean {
+  const inp = e.input;
+  inp[IN_TIME] += DT;
+  inp[IN_COUNT] += 1;
+  inp[IN_SX] += rate[0];
+  inp[IN_SY] += rate[1];
+  inp[IN_SZ] += rate[2];
+  inp[IN_ACC_NORM] = accLpNorm;
+  return inp[IN_COUNT] >= inp[IN_BLOCK];
+}
 
 /**
  * Feeds the estimator a rotation at `rate` rad/s about sensor x, held along earth x (R·e_x = e_x), so
@@ -29,9 +41,7 @@ function feedRotationAboutX(e: GyroScaleEstimator, n: number, rate: number, true
     // The residual is what remains after the current estimate is applied: rate·(s_true − ŝ).
     res[0] = rate * (trueScale - e.scale[0]) + (opts.noise ?? 0) * rand() * Math.sqrt(12);
     res[1] = (opts.noise ?? 0) * rand() * Math.sqrt(12);
-    e.input[0] = opts.accLpNorm ?? 9.80665;
-    e.input[1] = DT;
-    e.update(q, w, res, opts.inMotion ?? true);
+    if (accumulate(e, w, opts.accLpNorm ?? 9.80665)) e.update(q, res, opts.inMotion ?? true);
   }
 }
 
@@ -94,11 +104,7 @@ describe('GyroScaleEstimator', () => {
     const e = new GyroScaleEstimator(DEFAULT_GYRO_SCALE_PARAMS, DT);
     const q: Quat = [1, 0, 0, 0];
     for (const v of [NaN, Infinity, -Infinity, 1e300]) {
-      for (let i = 0; i < 10; i++) {
-        e.input[0] = 9.80665;
-        e.input[1] = DT;
-        e.update(q, [v, v, 0], [v, -v, 0], true);
-      }
+      for (let i = 0; i < 10; i++) if (accumulate(e, [v, v, 0], 9.80665)) e.update(q, [v, -v, 0], true);
     }
     feedRotationAboutX(e, 100, 200 * DEG, 0.01);
     for (const s of [...e.scale, ...e.gain, e.sigma]) expect(Number.isFinite(s)).toBe(true);

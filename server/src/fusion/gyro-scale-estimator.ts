@@ -11,9 +11,10 @@
  *
  * Observed only while rotating faster than `minRate` and while the accelerometer low-passed in the
  * almost-inertial frame (what the correction is taken from) has the norm of g: accelerations that
- * average out there do not bias the measurement, a sustained one does. At a reduced rate (every `updatePeriod` s; the low-passes run on
- * every sample); a random walk with a long forgetting time keeps it slow, and the estimate is
- * clipped to the sensor's tolerance.
+ * average out there do not bias the measurement, a sustained one does. At a reduced rate: per
+ * sample only the rate is summed; every `updatePeriod` s the mean rate goes through the
+ * low-passes and the Kalman step. A random walk with a long forgetting time keeps it slow, and the
+ * estimate is clipped to the sensor's tolerance.
  */
 import type { Quat } from '../math/quat.js';
 import type { Vec3 } from '../math/vec3.js';
@@ -41,7 +42,10 @@ export interface GyroScaleParams {
   maxAccDev: number;
   /** The estimate is clipped to ±clip per axis (fraction). */
   clip: number;
-  /** Time between two measurement updates, s (the low-passes run on every sample). */
+  /**
+   * Time between two measurement updates, s: the rate is averaged over it, and the low-passes of
+   * R·diag(ω) and the Kalman step run once per period (the tilt drift they follow is 3 s slow).
+   */
   updatePeriod: number;
 }
 
@@ -54,7 +58,7 @@ export const DEFAULT_GYRO_SCALE_PARAMS: Readonly<GyroScaleParams> = Object.freez
   minRate: (50 * Math.PI) / 180,
   maxAccDev: 0.5,
   clip: 0.03,
-  updatePeriod: 0.02,
+  updatePeriod: 0.05,
 });
 
 /** JSON state of a {@link GyroScaleEstimator}. */
@@ -65,6 +69,12 @@ export interface GyroScaleState {
   p: number[];
   /** Time since the last measurement update, s. */
   sinceUpdate: number;
+  /** Sum of the rates since the last update, rad/s (absent in states from before it: 0). */
+  rateSum?: number[];
+  /** Samples summed (absent: 0). */
+  count?: number;
+  /** Norm of the low-passed accelerometer at the last sample, m/s² (absent: 0). */
+  accLpNorm?: number;
   /** Low-passes of rows 0 and 1 of R·diag(ω). */
   hFilter: ButterworthLowpassState[];
 }
@@ -73,7 +83,10 @@ export interface GyroScaleState {
 const G = 9.80665;
 
 // Indices into GyroScaleEstimator.k: derived coefficients and per-sample scalars (doubles, see double-elements.ts).
-const P0 = 0, V = 1, W_DENSITY = 2, MIN_RATE2 = 3, MAX_ACC_DEV = 4, CLIP = 5, PERIOD = 6, SINCE = 7, WV = 8, SLOTS = 9;
+const P0 = 0, V = 1, W_DENSITY = 2, MIN_RATE2 = 3, MAX_ACC_DEV = 4, CLIP = 5, WV = 6, SLOTS = 7;
+/** Indices into {@link GyroScaleEstimator.input}. */
+export const IN_TIME = 0, IN_COUNT = 1, IN_SX = 2, IN_SY = 3, IN_SZ = 4, IN_ACC_NORM = 5, IN_BLOCK = 6;
+const IN_SLOTS = 7;
 /** τ_acc the measurement noise is given at, s. */
 const NOISE_TAU = 3;
 
@@ -83,11 +96,14 @@ export class GyroScaleEstimator {
   /** 1 / (1 + scale) per axis: what the bias-removed rate is multiplied by. */
   readonly gain: Vec3 = doubleArray(1, 1, 1);
   /**
-   * This sample's scalars, written by the caller before {@link update}: [0] the norm of the
-   * accelerometer low-passed in the almost-inertial frame, m/s²; [1] the sample period, s. (An
-   * array, not arguments: when V8 does not inline the call, each number argument is boxed.)
+   * The block's sums, written by the caller on every sample (VqfFilter.updateAcc, inline: a call
+   * per sample cost more than these stores): [IN_TIME] s, [IN_COUNT] samples, [IN_SX..IN_SZ] the applied rate, rad/s;
+   * [IN_ACC_NORM] the norm of the accelerometer low-passed in the almost-inertial frame, m/s², at
+   * the block's last sample; [IN_BLOCK] (read only) the samples per block: {@link update} is due
+   * when the count reaches it. An array, not arguments: a number argument of a call V8 does not
+   * inline is boxed.
    */
-  readonly input: number[] = doubleArray(9.80665, 0.01);
+  readonly input: number[] = doubleZeros(IN_SLOTS);
   private readonly p = doubleZeros(9);
   private readonly k = doubleZeros(SLOTS);
   /** Low-pass of [R·diag(ω)] rows 0 and 1 (6 channels as two 3-channel filters: step3 is unrolled). */
@@ -99,8 +115,8 @@ export class GyroScaleEstimator {
 
   /** `dt`: sample period, s. */
   constructor(params: Readonly<GyroScaleParams>, dt: number) {
-    this.h0Filter = new ButterworthLowpass(3, params.tauAcc, dt);
-    this.h1Filter = new ButterworthLowpass(3, params.tauAcc, dt);
+    this.h0Filter = new ButterworthLowpass(3, params.tauAcc, params.updatePeriod);
+    this.h1Filter = new ButterworthLowpass(3, params.tauAcc, params.updatePeriod);
     this.configure(params, dt);
     this.resetCovariance();
   }
@@ -108,8 +124,11 @@ export class GyroScaleEstimator {
   /** New settings and/or sample period `dt` s. */
   configure(params: Readonly<GyroScaleParams>, dt: number): void {
     const k = this.k;
-    this.h0Filter.configure(params.tauAcc, dt);
-    this.h1Filter.configure(params.tauAcc, dt);
+    // Samples per update: the low-passes then step at that many times dt.
+    const block = Math.max(1, Math.round(params.updatePeriod / dt));
+    this.input[IN_BLOCK] = block;
+    this.h0Filter.configure(params.tauAcc, block * dt);
+    this.h1Filter.configure(params.tauAcc, block * dt);
     k[P0] = params.sigmaInit * params.sigmaInit;
     // Random walk per second: (0.1 %)² over forgettingTime.
     k[V] = 1e-6 / params.forgettingTime;
@@ -118,7 +137,6 @@ export class GyroScaleEstimator {
     k[MIN_RATE2] = params.minRate * params.minRate;
     k[MAX_ACC_DEV] = params.maxAccDev;
     k[CLIP] = params.clip;
-    k[PERIOD] = params.updatePeriod;
   }
 
   /** Standard deviation of the estimate, fraction (largest diagonal element). */
@@ -129,17 +147,21 @@ export class GyroScaleEstimator {
   }
 
   /**
-   * One step per accelerometer sample, after the bias update ({@link input} set). `q6`: current
-   * 6D orientation; `rate`: the rate applied this sample (bias and scale removed), rad/s;
-   * `residual`: what the bias update left of the horizontal drift-rate measurement (earth x, y),
-   * rad/s, valid when `inMotion` (the bias estimator ran its in-motion update).
+   * The block's step, once its count has reached the block size: the mean rate through the
+   * low-passes, the prediction and (gates passed) the measurement update; the sums start again.
+   * `q6`: current 6D orientation; `residual`: what the bias update left of the horizontal
+   * drift-rate measurement (earth x, y), rad/s, valid when `inMotion` (the bias estimator ran its
+   * in-motion update this sample).
    */
-  update(q6: Readonly<Quat>, rate: Readonly<Vec3>, residual: Readonly<Vec3>, inMotion: boolean): void {
-    const k = this.k;
-    const accLpNorm = this.input[0], dt = this.input[1];
+  update(q6: Readonly<Quat>, residual: Readonly<Vec3>, inMotion: boolean): void {
+    const k = this.k, inp = this.input;
+    const inv = 1 / inp[IN_COUNT];
+    const gx = inp[IN_SX] * inv, gy = inp[IN_SY] * inv, gz = inp[IN_SZ] * inv;
+    const since = inp[IN_TIME];
+    const accLpNorm = inp[IN_ACC_NORM];
+    this.clearBlock();
     const w = q6[0], x = q6[1], y = q6[2], z = q6[3];
-    const gx = rate[0], gy = rate[1], gz = rate[2];
-    // Rows 0 and 1 of R (sensor to earth) times diag(ω), low-passed like the accelerometer.
+    // Rows 0 and 1 of R (sensor to earth) times diag(mean ω), low-passed like the accelerometer.
     const h0 = this.h0, h1 = this.h1;
     h0[0] = (1 - 2 * (y * y + z * z)) * gx;
     h0[1] = 2 * (x * y - w * z) * gy;
@@ -149,10 +171,6 @@ export class GyroScaleEstimator {
     h1[2] = 2 * (y * z - w * x) * gz;
     this.h0Filter.step3(h0, h0);
     this.h1Filter.step3(h1, h1);
-    const since = k[SINCE] + dt;
-    k[SINCE] = since;
-    if (since < k[PERIOD]) return;
-    k[SINCE] = 0;
     const p = this.p;
     // Prediction over `since`: the scale may wander; the uncertainty never grows beyond its initial value.
     const v = k[V] * since;
@@ -203,6 +221,15 @@ export class GyroScaleEstimator {
     p[0] = q00; p[1] = q01; p[2] = q02; p[3] = q01; p[4] = q11; p[5] = q12; p[6] = q02; p[7] = q12; p[8] = q22;
   }
 
+  private clearBlock(): void {
+    const inp = this.input;
+    inp[IN_TIME] = 0;
+    inp[IN_COUNT] = 0;
+    inp[IN_SX] = 0;
+    inp[IN_SY] = 0;
+    inp[IN_SZ] = 0;
+  }
+
   private resetCovariance(): void {
     this.p.fill(0);
     this.p[0] = this.p[4] = this.p[8] = this.k[P0];
@@ -214,14 +241,17 @@ export class GyroScaleEstimator {
     this.resetCovariance();
     this.h0Filter.reset();
     this.h1Filter.reset();
-    this.k[SINCE] = 0;
+    this.clearBlock();
   }
 
   getState(): GyroScaleState {
     return {
       scale: [...this.scale],
       p: [...this.p],
-      sinceUpdate: this.k[SINCE],
+      sinceUpdate: this.input[IN_TIME],
+      rateSum: [this.input[IN_SX], this.input[IN_SY], this.input[IN_SZ]],
+      count: this.input[IN_COUNT],
+      accLpNorm: this.input[IN_ACC_NORM],
       hFilter: [this.h0Filter.getState(), this.h1Filter.getState()],
     };
   }
@@ -240,6 +270,13 @@ export class GyroScaleEstimator {
       this.gain[i] = 1 / (1 + c);
     }
     for (let i = 0; i < 9; i++) this.p[i] = s.p[i];
-    this.k[SINCE] = s.sinceUpdate;
+    const inp = this.input;
+    inp[IN_TIME] = s.sinceUpdate;
+    const rs = Array.isArray(s.rateSum) && s.rateSum.length === 3 && s.rateSum.every((v) => Number.isFinite(v)) ? s.rateSum : [0, 0, 0];
+    inp[IN_SX] = rs[0];
+    inp[IN_SY] = rs[1];
+    inp[IN_SZ] = rs[2];
+    inp[IN_COUNT] = Number.isFinite(s.count) ? (s.count as number) : 0;
+    inp[IN_ACC_NORM] = Number.isFinite(s.accLpNorm) ? (s.accLpNorm as number) : 0;
   }
 }

@@ -21,7 +21,7 @@ import { booleanParam, defaultsOf, defineParams, numberParam } from './filter-pa
 import { FilterBase } from './filter-base.js';
 import { doubleArray, doubleZeros } from './double-elements.js';
 import { MagHardIronEstimator, type MagHardIronConfig, type MagHardIronState } from './mag-hard-iron.js';
-import { DEFAULT_GYRO_SCALE_PARAMS, GyroScaleEstimator, type GyroScaleParams, type GyroScaleState } from './gyro-scale-estimator.js';
+import { DEFAULT_GYRO_SCALE_PARAMS, GyroScaleEstimator, IN_ACC_NORM, IN_BLOCK, IN_COUNT, IN_SX, IN_SY, IN_SZ, IN_TIME, type GyroScaleParams, type GyroScaleState } from './gyro-scale-estimator.js';
 
 /**
  * VQF parameters (unit, default, range and meaning of each: {@link VQF_PARAMS_SPEC}); the defaults
@@ -499,11 +499,16 @@ export class VqfFilter extends FilterBase<VqfParams> implements OrientationFilte
     this.updateQuat6D();
     if (this.biasOn === true) this.biasEstimator.update(this.q6, ae, this.restDetector.rest, this.restDetector.gyrLp);
     if (this.scaleOn === true) {
-      const be = this.biasEstimator;
+      // GyroScaleEstimator.accumulate written out (a call per sample cost more than its stores); its update once per block.
       const se = this.scaleEstimator;
-      se.input[0] = n;
-      se.input[1] = dt;
-      se.update(this.q6, this.rate, be.residual, be.inMotion);
+      const inp = se.input, r = this.rate;
+      inp[IN_TIME] += dt;
+      inp[IN_COUNT] += 1;
+      inp[IN_SX] += r[0];
+      inp[IN_SY] += r[1];
+      inp[IN_SZ] += r[2];
+      inp[IN_ACC_NORM] = n;
+      if (inp[IN_COUNT] >= inp[IN_BLOCK]) se.update(this.q6, this.biasEstimator.residual, this.biasEstimator.inMotion);
     }
     return true;
   }
