@@ -242,6 +242,7 @@ export class GyroScaleEstimator {
     this.h0Filter.reset();
     this.h1Filter.reset();
     this.clearBlock();
+    this.input[IN_ACC_NORM] = 0;
   }
 
   getState(): GyroScaleState {
