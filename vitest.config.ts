@@ -11,7 +11,7 @@ const UNIT = [
   // vqf-allocation spawns a process that samples its own heap: io.
   'test/fusion/!(vqf-allocation).test.ts',
   'test/{loopback-host,make-dir}.test.ts',
-  'test/cli/{course-terminal,terminal-keys}.test.ts',
+  'test/cli/{course-terminal,terminal-keys,trial-evaluation}.test.ts',
   'test/contract/{parse-command,ws-docs}.test.ts',
   'test/helpers/{course-firmware,head-motion}.test.ts',
   'test/outputs/{course-lines,opentrack-pose}.test.ts',
