@@ -21,7 +21,7 @@ function online9D(): ErrorScore[] {
 }
 
 // Thresholds sit a little above the measured means on this path (`imu-bridge eval data/broad/*.csv.gz`,
-// with --no-mag, with --offline): 9D 2.078°/0.631°, 6D incl 0.643° heading 1.724° total 1.879°, offline 9D 1.609°/0.544°.
+// with --no-mag, with --offline): 9D 2.078°/0.631°, 6D incl 0.643° heading 1.722° total 1.879°, offline 9D 1.613°/0.544°.
 // Issue 12's inclination targets (0.66°, 9D and 6D) are met with the gyro scale estimate; 9D total 2.00° is not (docs/fusion.md).
 // The reference VQF fed the same way (scripts/vqf-device-baseline.ts): the filter's difference, not the feed's.
 const baseline = readBaseline(join(__dirname, '../../data/baselines/vqf-reference-device.json'));
