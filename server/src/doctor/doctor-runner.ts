@@ -48,7 +48,7 @@ interface DoctorOptions {
   poses: boolean;
   /** How long each pose step waits for the board to be still in the new pose, s; default 60. */
   poseTimeoutS: number;
-  /** How long to wait for the board's first words (info frame, course lines), s; default 5. */
+  /** How long to wait for the board's first words (info frame, course lines), s; default 10. */
   identifyTimeoutS: number;
   /** Time after the first info frame before the link is measured, s; default 1. */
   settleS: number;
@@ -64,7 +64,9 @@ const DEFAULT_DOCTOR_OPTIONS: Readonly<Omit<DoctorOptions, 'port' | 'lister'>> =
   seconds: 5,
   poses: true,
   poseTimeoutS: 60,
-  identifyTimeoutS: 5,
+  // A course board just powered says its second line after ~4.75 s (bus-clear delay(2500) and
+  // delay(250), ~1 s of bias, then INFO's first report a second later): 5 s left it no margin.
+  identifyTimeoutS: 10,
   settleS: 1,
   clock: systemClock,
   platform: process.platform,
