@@ -43,9 +43,6 @@ export default defineConfig({
           // Browser, pty and real-time tests are CPU-heavy: beside each other on 2 cores the page tests
           // stalled (a different one each full run), so these files run one at a time.
           maxWorkers: 1,
-          // One worker for all of them: a fresh process per file cost 2-5 s each (start-up and
-          // importing playwright-core and the server again), about 2 minutes over the project.
-          isolate: false,
         },
       },
     ],
